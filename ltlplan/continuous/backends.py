@@ -5,6 +5,12 @@ and answers :data:`FEASIBLE` (with the column values) or :data:`INFEASIBLE`
 (with a Farkas ray of row multipliers when the back end gives one); anything
 else is a :class:`~ltlplan.errors.SolverError`.
 
+Every ``solve`` takes an optional ``deadline`` (a :func:`time.perf_counter`
+instant).  The time left is handed to the solver as its time limit, and a solve
+started after the deadline, or stopped by the solver's time limit, raises
+:class:`TimeLimitReached`: such an LP has *no* verdict, and reporting it
+infeasible would let an unsound lemma be learned from it.
+
 * ``highs``: highspy, the model passed once and re-solved warm-started (the
   simplex keeps its basis across bound changes); dual rays for infeasible LPs.
 * ``scipy``: ``scipy.optimize.linprog(method="highs")``, rebuilt per solve.
@@ -22,8 +28,28 @@ import scipy.sparse as sp
 from ltlplan.errors import SolverError
 
 FEASIBLE, INFEASIBLE = "feasible", "infeasible"
+#: The clock deadlines are read on (a module attribute so that tests can move time).
+clock = time.perf_counter
 #: HiGHS ``simplex_strategy`` values.
 CHOOSE_SIMPLEX, PRIMAL_SIMPLEX = 0, 4
+
+
+class TimeLimitReached(Exception):
+    """The deadline passed before an LP was decided: the LP has no verdict.
+
+    Deliberately not an :class:`~ltlplan.errors.LtlplanError` (those mean bad
+    input): running out of time is an answer ("unknown"), not an error.
+    """
+
+
+def time_left(deadline: float | None) -> float:
+    """Seconds until ``deadline`` (``inf`` for None); raises :class:`TimeLimitReached` if none are left."""
+    if deadline is None:
+        return float("inf")
+    left = deadline - clock()
+    if left <= 0:
+        raise TimeLimitReached("the time limit was reached before the LP was solved")
+    return left
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,10 +105,12 @@ class HighsSession:
         self._rows = np.arange(nrow, dtype=np.int32)
         self._cols = np.arange(ncol, dtype=np.int32)
         self._cost = np.zeros(ncol)
+        self._limit = float("inf")  # the time_limit option as last set
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
         hs, h = self._hs, self.h
         inf = hs.kHighsInf
+        time_left(deadline)  # nothing is sent to HiGHS once the time is up
         row_lo, row_hi, col_lo, col_hi = (np.clip(b, -inf, inf) for b in bounds)
         cost = np.zeros(len(self._cols)) if cost is None else np.asarray(cost, float)
         t0 = time.perf_counter()
@@ -96,27 +124,31 @@ class HighsSession:
         # Our costs are >= 0 on columns bounded below by 0, so no LP here is unbounded:
         # "unbounded or infeasible" can only mean infeasible.
         decided = (S.kOptimal, S.kInfeasible, S.kUnboundedOrInfeasible)
-        status = self._run()
+        status = self._limited_run(deadline)
         if status not in decided:
             h.clearSolver()  # a cold restart settles most numerical troubles
-            status = self._run()
+            status = self._limited_run(deadline)
         if status not in decided:
             # Measured on LPs where the dual simplex ends "Unknown" even cold, with or without
             # presolve (random systems, n = 10 and 20): the primal simplex decides them.
-            h.setOptionValue("simplex_strategy", PRIMAL_SIMPLEX)
-            for presolve in (self._presolve, "on"):
-                h.setOptionValue("presolve", presolve)
-                h.clearSolver()
-                status = self._run()
-                if status in decided:
-                    break
-            h.setOptionValue("simplex_strategy", CHOOSE_SIMPLEX)
-            h.setOptionValue("presolve", self._presolve)
+            try:
+                h.setOptionValue("simplex_strategy", PRIMAL_SIMPLEX)
+                for presolve in (self._presolve, "on"):
+                    h.setOptionValue("presolve", presolve)
+                    h.clearSolver()
+                    status = self._limited_run(deadline)
+                    if status in decided:
+                        break
+            finally:  # also when the time limit cuts the chain: the session stays usable
+                h.setOptionValue("simplex_strategy", CHOOSE_SIMPLEX)
+                h.setOptionValue("presolve", self._presolve)
         if status not in decided:  # last resort: the interior-point method (no warm start, rarely a ray)
-            h.setOptionValue("solver", "ipm")
-            h.clearSolver()
-            status = self._run()
-            h.setOptionValue("solver", "choose")
+            try:
+                h.setOptionValue("solver", "ipm")
+                h.clearSolver()
+                status = self._limited_run(deadline)
+            finally:
+                h.setOptionValue("solver", "choose")
         seconds = time.perf_counter() - t0
         if status == S.kOptimal:
             return Outcome(FEASIBLE, np.array(h.getSolution().col_value), None, seconds)
@@ -127,6 +159,23 @@ class HighsSession:
                 ray = np.asarray(values, float) if has else None
             return Outcome(INFEASIBLE, None, ray, seconds)
         raise SolverError(f"HiGHS could not decide the LP: {h.modelStatusToString(status)}")
+
+    def _limited_run(self, deadline: float | None):
+        """One run with the time left until ``deadline``; :class:`TimeLimitReached` if HiGHS stops on it.
+
+        HiGHS compares ``time_limit`` with its run clock, which accumulates over
+        every ``run`` of the instance (measured: a limit below the clock's
+        reading stops the next run at once), so the limit is set relative to it.
+        """
+        left = time_left(deadline)
+        limit = self.h.getRunTime() + left if deadline is not None else float("inf")
+        if limit != self._limit:
+            self.h.setOptionValue("time_limit", limit)
+            self._limit = limit
+        status = self._run()
+        if status == self._hs.HighsModelStatus.kTimeLimit:
+            raise TimeLimitReached("HiGHS stopped on the time limit")
+        return status
 
     def _run(self):
         self.h.run()
@@ -146,10 +195,11 @@ class ScipySession:
     def __init__(self, matrix: sp.csc_matrix, **_) -> None:
         self.csr = matrix.tocsr()
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
         from scipy.optimize import linprog
 
         row_lo, row_hi, col_lo, col_hi = bounds
+        left = time_left(deadline)
         t0 = time.perf_counter()
         eq, ub, lb = _split_rows(self.csr, row_lo, row_hi)
         A_ub = sp.vstack([self.csr[ub], -self.csr[lb]]).tocsr()
@@ -162,8 +212,11 @@ class ScipySession:
             b_eq=row_lo[eq] if eq.any() else None,
             bounds=np.column_stack([col_lo, col_hi]),
             method="highs",
+            options={} if deadline is None else {"time_limit": left},
         )
         seconds = time.perf_counter() - t0
+        if res.status == 1 and deadline is not None:  # 1: an iteration or time limit; we set only the time
+            raise TimeLimitReached(f"scipy linprog stopped on the time limit: {res.message}")
         if res.status == 0:
             return Outcome(FEASIBLE, np.asarray(res.x), None, seconds)
         if res.status == 2:
@@ -177,10 +230,11 @@ class ClarabelSession:
     def __init__(self, matrix: sp.csc_matrix, **_) -> None:
         self.csr = matrix.tocsr()
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
         import clarabel
 
         row_lo, row_hi, col_lo, col_hi = bounds
+        left = time_left(deadline)
         ncol = self.csr.shape[1]
         t0 = time.perf_counter()
         eq, ub, lb = _split_rows(self.csr, row_lo, row_hi)
@@ -201,10 +255,13 @@ class ClarabelSession:
             cones.append(clarabel.NonnegativeConeT(A_pos.shape[0]))
         settings = clarabel.DefaultSettings()
         settings.verbose = False
+        settings.time_limit = left
         q = np.zeros(ncol) if cost is None else np.asarray(cost, float)
         sol = clarabel.DefaultSolver(sp.csc_matrix((ncol, ncol)), q, A, b, cones, settings).solve()
         seconds = time.perf_counter() - t0
         S = clarabel.SolverStatus
+        if sol.status == S.MaxTime:
+            raise TimeLimitReached("Clarabel stopped on the time limit")
         if sol.status in (S.Solved, S.AlmostSolved):
             return Outcome(FEASIBLE, np.asarray(sol.x), None, seconds)
         if sol.status in (S.PrimalInfeasible, S.AlmostPrimalInfeasible):

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.backends import SESSIONS, Outcome
+from ltlplan.continuous.backends import SESSIONS, Outcome, TimeLimitReached, time_left
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.errors import LtlplanError
 
@@ -245,10 +245,20 @@ class Solver:
         return self._sessions[lp.start]
 
     def solve(self, system: System, *, purpose: str, cost=None, want_ray: bool = False) -> tuple[Outcome, CandidateLp]:
-        """Solve ``system`` (with cost ``cost``) and record it under ``purpose``; also returns the matrix used."""
-        lp = self.lp_for(system.window(self.K, self.loop)[0])
-        bounds = system_bounds(lp, self.problem, system)
-        out = self._session(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray)
+        """Solve ``system`` (with cost ``cost``) and record it under ``purpose``; also returns the matrix used.
+
+        Raises :class:`~ltlplan.continuous.backends.TimeLimitReached` when the
+        problem's deadline (:meth:`ContinuousProblem.set_deadline`) passes first.
+        """
+        deadline = self.problem.deadline
+        try:
+            time_left(deadline)  # before assembling: a new matrix can cost more than the solve
+            lp = self.lp_for(system.window(self.K, self.loop)[0])
+            bounds = system_bounds(lp, self.problem, system)
+            out = self._session(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray, deadline=deadline)
+        except TimeLimitReached:
+            self.problem.stats.count("time_limit_reached")
+            raise
         self.problem.stats.record(purpose, out.seconds)
         self._memo[system] = out.feasible
         return out, lp

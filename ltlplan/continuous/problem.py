@@ -108,7 +108,11 @@ class ContinuousProblem:
     ``objective`` (``"effort"``: minimise ``Σ_t |u_t|_1``; ``"feasibility"``:
     none) and ``formulation`` (``"condensed"``: states eliminated; ``"sparse"``:
     states as variables; see :mod:`ltlplan.continuous.formulations`).
-    ``stats`` counts LP solves.
+
+    The problem is immutable except for two run-time parts that never change
+    an LP's meaning: ``stats`` (counts of LP solves) and a private cache
+    (row blocks shared by candidates, the last candidate's solver, and the
+    deadline of :meth:`set_deadline`).
     """
 
     dynamics: Dynamics
@@ -181,6 +185,23 @@ class ContinuousProblem:
                 warn(f"cells {i} and {j} are given as adjacent but share no hyperplane; moves between them are only "
                      "allowed through their common boundary")
         return cls(dyn, cells, transitions, samples_only, float(margin), solver, objective, formulation)
+
+    def set_deadline(self, deadline: float | None) -> None:
+        """Limit every later LP solve of this problem to end by ``deadline`` (a ``time.perf_counter()`` instant).
+
+        ``None`` removes the limit.  A solve started after the deadline, or cut
+        by the solver's time limit, raises
+        :class:`~ltlplan.continuous.backends.TimeLimitReached` instead of
+        answering; the retry chain and every back end obey it.
+        """
+        if deadline is not None and (isinstance(deadline, bool) or not isinstance(deadline, (int, float)) or np.isnan(deadline)):
+            raise LtlplanError(f"deadline must be a time.perf_counter() instant or None, not {deadline!r}")
+        self._cache["deadline"] = None if deadline is None else float(deadline)
+
+    @property
+    def deadline(self) -> float | None:
+        """The instant set by :meth:`set_deadline` (None: no limit)."""
+        return self._cache.get("deadline")
 
     @property
     def num_cells(self) -> int:
