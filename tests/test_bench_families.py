@@ -292,3 +292,18 @@ def test_sat_answers_have_oracle_witnesses_too():
         assert w is not None and holds_lasso(parse(text), w.word, w.loop)
     w, exhaustive = fam.graph_witness(q, parse("p0"), max_length=4)
     assert w is None and exhaustive
+
+
+def test_full_start_is_where_the_four_base_atoms_hold():
+    world = ltlplan.World.from_dict(fam.venn_world(13, start="full"))
+    assert world.labels_at(world.robot.x0[:2]) == frozenset({"p0", "p1", "p2", "p3"})
+    with pytest.raises(ValueError):
+        fam.venn_world(4, start="middle")
+    with pytest.raises(ValueError):
+        fam.venn_world(fam.MAX_ATOMS + 1)
+
+
+def test_sweep_items_leave_out_formulas_with_too_many_atoms():
+    items = fam.sweep_items(["ms-phi-r"], ns=(5, 6))  # 12 and 14 atoms
+    assert [(name, n) for name, n, _ in items] == [("ms-phi-r", 5)]
+    assert ltlplan.spec.atoms(items[0][2]) == frozenset(f"p{i}" for i in range(12))

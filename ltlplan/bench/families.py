@@ -528,9 +528,15 @@ def family(name: str, n: int | None = None, *, m: int | None = None, atoms: Sequ
 GRID = 2.0
 #: Atoms whose valuations the Gray-code grid realises completely.
 BASE_ATOMS = 4
+#: The most atoms :func:`venn_world` has regions for (the extra boxes sit on the 9 interior grid corners).
+MAX_ATOMS = BASE_ATOMS + 9
 
 
-def venn_world(k: int, *, model: str = "single_integrator", dt: float = 1.0, u_max: float = 1.0) -> dict:
+#: Start squares of :func:`venn_world`: (column, row) of the grid.
+STARTS = {"empty": (0, 0), "full": (2, 2)}
+
+
+def venn_world(k: int, *, model: str = "single_integrator", start: str = "empty", dt: float = 1.0, u_max: float = 1.0) -> dict:
     """A world dict with regions p0..p(k-1) where every valuation of p0..p3 occurs.
 
     The workspace is a 4 x 4 grid of squares of side ``GRID``; column c and row r
@@ -541,10 +547,14 @@ def venn_world(k: int, *, model: str = "single_integrator", dt: float = 1.0, u_m
     make the 16 squares carry the 16 valuations of p0..p3.  Atom p(4+j)
     (j < 9) is a square of side 0.8·GRID centred on interior grid corner j, so
     it meets four squares.  The robot starts at rest at the centre of square
-    (0, 0), where no atom holds.  No obstacles.
+    ``STARTS[start]``: ``"empty"`` (0, 0), where no atom holds, or ``"full"``
+    (2, 2), where p0..p3 all hold (and no extra atom).  No obstacles.
     """
-    if not 0 <= k <= BASE_ATOMS + 9:
-        raise ValueError(f"venn_world supports 0..{BASE_ATOMS + 9} atoms, not {k}")
+    if not 0 <= k <= MAX_ATOMS:
+        raise ValueError(f"venn_world supports 0..{MAX_ATOMS} atoms, not {k}")
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {sorted(STARTS)}, not {start!r}")
+    col, row = STARTS[start]
     from ltlplan.bench.scenarios import robot
 
     s, side = GRID, 4 * GRID
@@ -564,7 +574,7 @@ def venn_world(k: int, *, model: str = "single_integrator", dt: float = 1.0, u_m
         "workspace": {"box": [[0.0, side], [0.0, side]]},
         "obstacles": [],
         "regions": regions,
-        "robot": robot(model, (s / 2, s / 2), dt=dt, u_max=u_max),
+        "robot": robot(model, (s * (col + 0.5), s * (row + 0.5)), dt=dt, u_max=u_max),
     }
 
 
@@ -691,6 +701,7 @@ class Row:
     family: str
     n: int
     model: str
+    start: str
     formula: str
     size: int
     atoms: int
@@ -705,35 +716,37 @@ class Row:
     verified: bool | None = None
     trace_ok: bool | None = None
     oracle: str = ""  # "witness K" | "none<=L" | "none<=L (budget)"
+    ltl_witness: str = ""  # unsat rows: a lasso over the world's valuations from any start ("witness K") or "none<=L"
     agree: bool | None = None
     error: str = ""
     stats: dict = field(default_factory=dict)
 
 
 def sweep_items(families: Iterable[str] = FAMILIES, ns: Sequence[int] = DEFAULT_NS) -> list[tuple[str, int, Formula]]:
-    """(family, index or n, formula with atoms renamed to p0, p1, ...) for every formula to run."""
-    names = [f"p{i}" for i in range(BASE_ATOMS + 9)]
-    out = []
+    """(family, index or n, formula with atoms renamed to p0, p1, ...) for every formula to run.
+
+    Formulas with more than ``MAX_ATOMS`` atoms are left out (the world has no regions for them).
+    """
+    names = [f"p{i}" for i in range(MAX_ATOMS)]
+    raw = []
     for name in families:
         if name in LISTS:
-            for i, f in enumerate(family(name, atoms=names), start=1):
-                out.append((name, i, f))
+            raw.extend((name, i, f) for i, f in enumerate(family(name), start=1))
         else:
-            for n in ns:
-                out.append((name, n, family(name, n, atoms=names)[0]))
-    return out
+            raw.extend((name, n, family(name, n)[0]) for n in ns)
+    return [(name, n, rename_atoms(f, names)) for name, n, f in raw if len(first_appearance(f)) <= MAX_ATOMS]
 
 
-def run_one(name: str, n: int, formula: Formula, model: str, *, timeout: float, oracle_length: int = 6) -> Row:
+def run_one(name: str, n: int, formula: Formula, model: str, *, start: str = "empty", timeout: float, oracle_length: int = 6) -> Row:
     """Plan ``formula`` in the venn world of its atom count; verify and confront with the oracle."""
     import ltlplan
     from ltlplan.abstraction import locate
     from ltlplan.planner.verify import GEOMETRY_TOLERANCE
 
     k = max(len(first_appearance(formula)), 1)
-    row = Row(family=name, n=n, model=model, formula=str(formula), size=size(formula), atoms=len(first_appearance(formula)))
+    row = Row(family=name, n=n, model=model, start=start, formula=str(formula), size=size(formula), atoms=len(first_appearance(formula)))
     try:
-        world = ltlplan.World.from_dict(venn_world(k, model=model))
+        world = ltlplan.World.from_dict(venn_world(k, model=model, start=start))
         graph = ltlplan.abstract(world)
         p = ltlplan.plan(world, formula, timeout=timeout, graph=graph)
     except Exception as err:  # noqa: BLE001 - a crash is a finding, recorded with its traceback
@@ -768,6 +781,11 @@ def run_one(name: str, n: int, formula: Formula, model: str, *, timeout: float, 
     else:
         row.oracle = f"none<={oracle_length}" + ("" if exhaustive else " (budget)")
         row.agree = True  # consistent with unsat (not a proof) and says nothing against unknown
+    if p.status == "unsat":
+        # Is it the world (start, adjacency) or the formula itself?  Any order of the realised valuations.
+        free = Quotient(labels=q.labels, succ=tuple(tuple(range(len(q.labels))) for _ in q.labels), initial=tuple(range(len(q.labels))))
+        lw, _ = graph_witness(free, formula, max_length=3, budget=20_000)
+        row.ltl_witness = f"witness {len(lw.blocks)}" if lw is not None else "none<=3"
     return row
 
 
@@ -776,29 +794,31 @@ def sweep(
     *,
     ns: Sequence[int] = DEFAULT_NS,
     models: Sequence[str] = MODELS,
+    starts: Sequence[str] = ("empty",),
     timeout: float = 10.0,
     progress: Callable[[Row], None] | None = None,
 ) -> list[Row]:
-    """Run every formula of ``families`` (parameters ``ns``) with every robot model; see :func:`run_one`."""
+    """Run every formula of ``families`` (parameters ``ns``) with every robot model and start; see :func:`run_one`."""
     rows = []
     for name, n, f in sweep_items(families, ns):
-        for model in models:
-            row = run_one(name, n, f, model, timeout=timeout)
-            rows.append(row)
-            if progress is not None:
-                progress(row)
+        for start in starts:
+            for model in models:
+                row = run_one(name, n, f, model, start=start, timeout=timeout)
+                rows.append(row)
+                if progress is not None:
+                    progress(row)
     return rows
 
 
 def _line(row: Row) -> str:
     check = {True: "ok", False: "DISAGREE", None: "-"}[row.agree]
     return (
-        f"{row.family:15s} {row.n:3d} {row.model[:6]:6s} {row.size:5d} {row.status:8s} {row.bound:5d} "
+        f"{row.family:15s} {row.n:3d} {row.start:5s} {row.model[:6]:6s} {row.size:5d} {row.status:8s} {row.bound:5d} "
         f"{row.time_s:8.2f} {row.iterations:5d} {row.lp_calls:5d} {row.oracle:18s} {check}"
     )
 
 
-HEADER = f"{'family':15s} {'n':>3s} {'model':6s} {'size':>5s} {'status':8s} {'bound':>5s} {'time_s':>8s} {'iter':>5s} {'lps':>5s} {'oracle':18s} check"
+HEADER = f"{'family':15s} {'n':>3s} {'start':5s} {'model':6s} {'size':>5s} {'status':8s} {'bound':>5s} {'time_s':>8s} {'iter':>5s} {'lps':>5s} {'oracle':18s} check"
 
 
 def summary(rows: Sequence[Row]) -> dict:
@@ -810,10 +830,13 @@ def summary(rows: Sequence[Row]) -> dict:
     return {
         "runs": len(rows),
         "formulas": len({(r.family, r.n) for r in rows}),
+        "by_start_status": {f"{s} {m} {t}": sum(1 for r in rows if (r.start, r.model, r.status) == (s, m, t))
+                            for s in sorted({r.start for r in rows}) for m in sorted({r.model for r in rows})
+                            for t in sorted({r.status for r in rows})},
         "by_status": counts,
         "disagreements": [asdict(r) for r in rows if r.agree is False],
         "errors": [asdict(r) for r in rows if r.status == "error"],
-        "slowest": [(r.family, r.n, r.model, r.status, round(r.time_s, 2)) for r in slow],
+        "slowest": [(r.family, r.n, r.start, r.model, r.status, round(r.time_s, 2)) for r in slow],
     }
 
 
@@ -825,6 +848,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--families", nargs="*", default=list(FAMILIES), metavar="NAME", help="families to run (default: all)")
     ap.add_argument("--n", nargs="*", type=int, default=list(DEFAULT_NS), help="parameters of the parameterized families")
     ap.add_argument("--models", nargs="*", default=list(MODELS), choices=MODELS)
+    ap.add_argument("--starts", nargs="*", default=list(STARTS), choices=sorted(STARTS), help="start squares of the world (default: both)")
     ap.add_argument("--list", action="store_true", help="print the formulas and exit")
     args = ap.parse_args(argv)
     for name in args.families:
@@ -835,14 +859,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{name}\t{n}\t{f}")
         return 0
     print(HEADER, flush=True)
-    start = time.perf_counter()
-    rows = sweep(args.families, ns=args.n, models=args.models, timeout=args.timeout, progress=lambda r: print(_line(r), flush=True))
+    t0 = time.perf_counter()
+    rows = sweep(args.families, ns=args.n, models=args.models, starts=args.starts, timeout=args.timeout, progress=lambda r: print(_line(r), flush=True))
     summ = summary(rows)
-    summ["wall_s"] = round(time.perf_counter() - start, 1)
+    summ["wall_s"] = round(time.perf_counter() - t0, 1)
     summ["timeout_s"] = args.timeout
     print(json.dumps({k: v for k, v in summ.items() if k not in ("disagreements", "errors")}, indent=1))
     for r in summ["disagreements"] + summ["errors"]:
-        print(f"PROBLEM {r['family']} {r['n']} {r['model']}: {r['status']} {r['formula']}\n{r['error']}", file=sys.stderr)
+        print(f"PROBLEM {r['family']} {r['n']} {r['start']} {r['model']}: {r['status']} {r['formula']}\n{r['error']}", file=sys.stderr)
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
             json.dump({"rows": [asdict(r) for r in rows], "summary": summ}, fh, indent=1)
