@@ -840,6 +840,28 @@ def summary(rows: Sequence[Row]) -> dict:
     }
 
 
+def markdown(rows: Sequence[Row]) -> str:
+    """Per-family Markdown table: formulas, sat/unsat/unknown/error counts by start, worst time and bound."""
+    starts = sorted({r.start for r in rows})
+    head = ["family", "formulas", "max size"] + [f"{s}: sat/unsat/unk" for s in starts] + ["max time (s)", "max bound", "max iters", "disagree"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name in dict.fromkeys(r.family for r in rows):
+        rs = [r for r in rows if r.family == name]
+        cells = [name, str(len({r.n for r in rs})), str(max(r.size for r in rs))]
+        for s in starts:
+            sub = [r for r in rs if r.start == s]
+            count = {t: sum(1 for r in sub if r.status == t) for t in ("sat", "unsat", "unknown", "error")}
+            cells.append(f"{count['sat']}/{count['unsat']}/{count['unknown']}" + (f" +{count['error']} err" if count["error"] else ""))
+        cells += [
+            f"{max(r.time_s for r in rs):.2f}",
+            str(max(r.bound for r in rs)),
+            str(max(r.iterations for r in rs)),
+            str(sum(1 for r in rs if r.agree is False)),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m ltlplan.bench.families``: sweep and print the table."""
     ap = argparse.ArgumentParser(prog="python -m ltlplan.bench.families", description=__doc__.split("\n")[0])
@@ -850,10 +872,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--models", nargs="*", default=list(MODELS), choices=MODELS)
     ap.add_argument("--starts", nargs="*", default=list(STARTS), choices=sorted(STARTS), help="start squares of the world (default: both)")
     ap.add_argument("--list", action="store_true", help="print the formulas and exit")
+    ap.add_argument("--markdown", metavar="FILE.json", help="print the per-family Markdown table of a saved --out file and exit")
     args = ap.parse_args(argv)
     for name in args.families:
         if name not in FAMILIES:
             ap.error(f"unknown family {name!r}; known: {', '.join(FAMILIES)}")
+    if args.markdown:
+        with open(args.markdown, encoding="utf-8") as fh:
+            print(markdown([Row(**r) for r in json.load(fh)["rows"]]))
+        return 0
     if args.list:
         for name, n, f in sweep_items(args.families, args.n):
             print(f"{name}\t{n}\t{f}")
