@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,7 +16,10 @@ from ltlplan.spec.testing import lassos
 
 @pytest.mark.parametrize(
     "name, count",
-    [("dac-patterns", 55), ("eh-patterns", 12), ("sb-patterns", 27), ("p-patterns", 20), ("hkrss-patterns", 55), ("sejk-patterns", 3)],
+    [
+        ("dac-patterns", 55), ("eh-patterns", 12), ("sb-patterns", 27),
+        ("p-patterns", 20), ("hkrss-patterns", 55), ("sejk-patterns", 3),
+    ],
 )
 def test_list_sizes(name, count):
     assert len(fam.family(name)) == count
@@ -282,11 +283,8 @@ def test_sat_answers_have_oracle_witnesses_too():
     """The oracle is not vacuous: it finds witnesses for formulas the planner solves."""
     names = [f"p{i}" for i in range(13)]
     world = ltlplan.World.from_dict(fam.venn_world(2))
-    graph = ltlplan.abstract(world)
-    cells = [graph.nodes[i]["cell"] for i in graph.nodes]
-    start = ltlplan.locate(graph, world.robot.x0[:2])
-    q = fam.bisimulation_quotient([tuple(graph.neighbors(i)) for i in graph.nodes], [c.labels for c in cells],
-                                  [c for c in start if cells[c].labels == frozenset()])
+    q = fam.world_quotient(world, ltlplan.abstract(world))
+    assert [q.labels[b] for b in q.initial] == [frozenset()]
     for text in ("F(p0 & p1)", "G F p0 & G F !p0", "!p0 U (p1 & X p0)"):
         w, _ = fam.graph_witness(q, fam.rename_atoms(parse(text), names), max_length=5)
         assert w is not None and holds_lasso(parse(text), w.word, w.loop)
@@ -307,3 +305,12 @@ def test_sweep_items_leave_out_formulas_with_too_many_atoms():
     items = fam.sweep_items(["ms-phi-r"], ns=(5, 6))  # 12 and 14 atoms
     assert [(name, n) for name, n, _ in items] == [("ms-phi-r", 5)]
     assert ltlplan.spec.atoms(items[0][2]) == frozenset(f"p{i}" for i in range(12))
+
+
+def test_zero_parameter_only_where_the_family_is_non_trivial():
+    assert fam.family("fxg-or", 0) == [parse("F p0")]
+    assert fam.family("gxf-and", 0) == [parse("G p0")]
+    assert fam.family("ms-phi-r", 0) == [parse("FG a0 & GF b0")]
+    for name in ("and-f", "gf-equiv-xn", "tv-uu"):
+        with pytest.raises(ValueError):
+            fam.family(name, 0)

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 import traceback
@@ -345,42 +344,51 @@ def _tv_uu(n: int) -> str:
     return f"G(p1 -> ({f}))"
 
 
-#: name -> (definition as printed by genltl's --help, builder n -> text [, builder (n, m) -> text]).
+def _names(prefix: str, n: int, first: int = 1) -> list[str]:
+    """prefix{first} .. prefix{first + n - 1}."""
+    return [f"{prefix}{i}" for i in range(first, first + n)]
+
+
+def _each(template: str, names: Iterable[str]) -> list[str]:
+    """``template`` with ``{}`` replaced by each name."""
+    return [template.format(x) for x in names]
+
+
+def _gf_all(prefix: str, n: int) -> str:
+    """GF x1 & ... & GF xn."""
+    return _join("&", _each("GF {}", _names(prefix, n)))
+
+
+#: name -> (definition as printed by genltl's --help, builder n -> text, or (n, m) -> text).
 _PARAMETERIZED: dict[str, tuple[str, Callable[..., str]]] = {
-    "and-f": ("F(p1)&F(p2)&...&F(pn)", lambda n: _join("&", [f"F(p{i})" for i in range(1, n + 1)])),
-    "and-fg": ("FG(p1)&FG(p2)&...&FG(pn)", lambda n: _join("&", [f"FG(p{i})" for i in range(1, n + 1)])),
-    "and-gf": ("GF(p1)&GF(p2)&...&GF(pn)", lambda n: _join("&", [f"GF(p{i})" for i in range(1, n + 1)])),
-    "or-fg": ("FG(p1)|FG(p2)|...|FG(pn)", lambda n: _join("|", [f"FG(p{i})" for i in range(1, n + 1)])),
-    "or-g": ("G(p1)|G(p2)|...|G(pn)", lambda n: _join("|", [f"G(p{i})" for i in range(1, n + 1)])),
-    "or-gf": ("GF(p1)|GF(p2)|...|GF(pn)", lambda n: _join("|", [f"GF(p{i})" for i in range(1, n + 1)])),
+    "and-f": ("F(p1)&F(p2)&...&F(pn)", lambda n: _join("&", _each("F({})", _names("p", n)))),
+    "and-fg": ("FG(p1)&FG(p2)&...&FG(pn)", lambda n: _join("&", _each("FG({})", _names("p", n)))),
+    "and-gf": ("GF(p1)&GF(p2)&...&GF(pn)", lambda n: _join("&", _each("GF({})", _names("p", n)))),
+    "or-fg": ("FG(p1)|FG(p2)|...|FG(pn)", lambda n: _join("|", _each("FG({})", _names("p", n)))),
+    "or-g": ("G(p1)|G(p2)|...|G(pn)", lambda n: _join("|", _each("G({})", _names("p", n)))),
+    "or-gf": ("GF(p1)|GF(p2)|...|GF(pn)", lambda n: _join("|", _each("GF({})", _names("p", n)))),
     "ccj-alpha": (
         "F(p1&F(p2&F(p3&...F(pn)))) & F(q1&F(q2&F(q3&...F(qn))))",
         lambda n: _join("&", [_chain_f("p", n), _chain_f("q", n)]),
     ),
     "ccj-beta": (
         "F(p&X(p&X(p&...X(p)))) & F(q&X(q&X(q&...X(q))))",
-        lambda n: _join("&", [f"F({_next_chain('p', n, '&')})", f"F({_next_chain('q', n, '&')})"]),
+        lambda n: _join("&", [f"F({_next_chain(x, n, '&')})" for x in "pq"]),
     ),
     "ccj-beta-prime": (
         "F(p&(Xp)&(XXp)&...(X...X(p))) & F(q&(Xq)&(XXq)&...(X...X(q)))",
-        lambda n: _join("&", [f"F({_next_powers('p', n, '&')})", f"F({_next_powers('q', n, '&')})"]),
+        lambda n: _join("&", [f"F({_next_powers(x, n, '&')})" for x in "pq"]),
     ),
     "fxg-or": (
         "F(p0 | XG(p1 | XG(p2 | ... XG(pn))))",
-        lambda n: f"F({_nest([f'p{i}' for i in range(n + 1)], lambda a, b: f'{a} | XG({b})')})",
+        lambda n: f"F({_nest(_names('p', n + 1, 0), lambda a, b: f'{a} | XG({b})')})",
     ),
     "gxf-and": (
         "G(p0 & XF(p1 & XF(p2 & ... XF(pn))))",
-        lambda n: f"G({_nest([f'p{i}' for i in range(n + 1)], lambda a, b: f'{a} & XF({b})')})",
+        lambda n: f"G({_nest(_names('p', n + 1, 0), lambda a, b: f'{a} & XF({b})')})",
     ),
-    "gf-equiv": (
-        "(GFa1 & GFa2 & ... & GFan) <-> GFz",
-        lambda n: f"({_join('&', [f'GF a{i}' for i in range(1, n + 1)])}) <-> GF z",
-    ),
-    "gf-implies": (
-        "(GFa1 & GFa2 & ... & GFan) -> GFz",
-        lambda n: f"({_join('&', [f'GF a{i}' for i in range(1, n + 1)])}) -> GF z",
-    ),
+    "gf-equiv": ("(GFa1 & GFa2 & ... & GFan) <-> GFz", lambda n: f"({_gf_all('a', n)}) <-> GF z"),
+    "gf-implies": ("(GFa1 & GFa2 & ... & GFan) -> GFz", lambda n: f"({_gf_all('a', n)}) -> GF z"),
     "gf-equiv-xn": ("GF(a <-> X^n(a))", lambda n: f"GF(a <-> {_xs(n, 'a')})"),
     "gf-implies-xn": ("GF(a -> X^n(a))", lambda n: f"GF(a -> {_xs(n, 'a')})"),
     "gh-q": (
@@ -391,13 +399,10 @@ _PARAMETERIZED: dict[str, tuple[str, Callable[..., str]]] = {
         "(GF(p1)|FG(p2))&(GF(p2)|FG(p3))&...&(GF(pn)|FG(p{n+1}))",
         lambda n: _join("&", [f"GF(p{i}) | FG(p{i + 1})" for i in range(1, n + 1)]),
     ),
-    "go-theta": (
-        "!((GF(p1)&GF(p2)&...&GF(pn)) -> G(q->F(r)))",
-        lambda n: f"!(({_join('&', [f'GF(p{i})' for i in range(1, n + 1)])}) -> G(q -> F(r)))",
-    ),
+    "go-theta": ("!((GF(p1)&GF(p2)&...&GF(pn)) -> G(q->F(r)))", lambda n: f"!(({_gf_all('p', n)}) -> G(q -> F(r)))"),
     "ms-example": (
         "GF(a1&X(a2&X(a3&...Xan)))&F(b1&F(b2&F(b3&...&Xbm)))",
-        lambda n, m: f"GF({_nest([f'a{i}' for i in range(1, n + 1)], lambda a, b: f'{a} & X({b})')}) & {_chain_f('b', m)}",
+        lambda n, m: f"GF({_nest(_names('a', n), lambda a, b: f'{a} & X({b})')}) & {_chain_f('b', m)}",
     ),
     "ms-phi-h": (
         "FG(a|b)|FG(!a|Xb)|FG(a|XXb)|FG(!a|XXXb)|...",
@@ -410,10 +415,7 @@ _PARAMETERIZED: dict[str, tuple[str, Callable[..., str]]] = {
     "u-left": ("(((p1 U p2) U p3) ... U pn)", lambda n: _binary_left("U", n)),
     "u-right": ("(p1 U (p2 U (... U pn)))", lambda n: _binary_right("U", n)),
     "sejk-f": ("f(0,j)=(GFa0 U X^j(b)), f(i,j)=(GFai U G(f(i-1,j)))", _sejk_f),
-    "sejk-j": (
-        "(GFa1&...&GFan) -> (GFb1&...&GFbn)",
-        lambda n: f"({_join('&', [f'GF a{i}' for i in range(1, n + 1)])}) -> ({_join('&', [f'GF b{i}' for i in range(1, n + 1)])})",
-    ),
+    "sejk-j": ("(GFa1&...&GFan) -> (GFb1&...&GFbn)", lambda n: f"({_gf_all('a', n)}) -> ({_gf_all('b', n)})"),
     "sejk-k": ("(GFa1|FGb1)&...&(GFan|FGbn)", lambda n: _join("&", [f"GF a{i} | FG b{i}" for i in range(1, n + 1)])),
     "tv-f1": ("G(p -> (q | Xq | ... | XX...Xq))", lambda n: f"G(p -> ({_next_powers('q', n, '|')}))"),
     "tv-f2": ("G(p -> (q | X(q | X(... | Xq))))", lambda n: f"G(p -> ({_next_chain('q', n, '|')}))"),
@@ -474,8 +476,8 @@ def family_text(name: str, n: int | None = None, *, m: int | None = None) -> lis
     return [build(n)]
 
 
-#: Families whose n = 0 instance is meaningful (genltl's index starts at 0 for them).
-_ZERO_OK = frozenset({"fxg-or", "gxf-and", "ms-phi-h", "ms-phi-r", "ms-phi-s", "sejk-f", "gf-equiv-xn", "gf-implies-xn"})
+#: Families whose n = 0 instance is a non-trivial formula (e.g. fxg-or 0 = F p0); the others start at 1.
+_ZERO_OK = frozenset({"fxg-or", "gxf-and", "ms-phi-h", "ms-phi-r", "ms-phi-s", "sejk-f"})
 
 
 def rename_atoms(f: Formula, names: Sequence[str]) -> Formula:
@@ -570,7 +572,8 @@ def venn_world(k: int, *, model: str = "single_integrator", start: str = "empty"
         cx, cy = s * (1 + j % 3), s * (1 + j // 3)
         regions[f"p{BASE_ATOMS + j}"] = {"box": [[cx - half, cx + half], [cy - half, cy + half]]}
     return {
-        "description": f"Gray-code Venn grid: {k} regions p0..p{k - 1}, all valuations of p0..p{min(k, BASE_ATOMS) - 1} realised.",
+        "description": f"Gray-code Venn grid: {k} regions p0..p{k - 1}; "
+        f"every valuation of p0..p{min(k, BASE_ATOMS) - 1} occurs.",
         "workspace": {"box": [[0.0, side], [0.0, side]]},
         "obstacles": [],
         "regions": regions,
@@ -595,7 +598,9 @@ class Quotient:
     initial: tuple[int, ...]
 
 
-def bisimulation_quotient(adjacency: Sequence[Iterable[int]], labels: Sequence[frozenset[str]], initial: Iterable[int]) -> Quotient:
+def bisimulation_quotient(
+    adjacency: Sequence[Iterable[int]], labels: Sequence[frozenset[str]], initial: Iterable[int]
+) -> Quotient:
     """Partition refinement: split blocks by (label, set of successor blocks) until stable.
 
     Every node gets a self-loop (a robot may stay in a cell).
@@ -665,16 +670,21 @@ def graph_witness(q: Quotient, formula: Formula, *, max_length: int, budget: int
     return None, True
 
 
-def satisfiable_over(valuations: Sequence[frozenset[str]], formula: Formula, *, max_length: int, budget: int = 200_000) -> bool | None:
-    """Whether some lasso over the given valuations (any order) satisfies ``formula``; None if unsure.
-
-    The complete graph on ``valuations``: True with a witness, None when no
-    lasso up to ``max_length`` satisfies it (the formula may still be
-    satisfiable by longer ones — this is evidence, not proof).
-    """
+def complete_quotient(valuations: Sequence[frozenset[str]]) -> Quotient:
+    """The complete graph on ``valuations`` (every one a start): any word over them, in any order."""
     vals = tuple(valuations)
-    q = Quotient(labels=vals, succ=tuple(tuple(range(len(vals))) for _ in vals), initial=tuple(range(len(vals))))
-    w, _ = graph_witness(q, formula, max_length=max_length, budget=budget)
+    every = tuple(range(len(vals)))
+    return Quotient(labels=vals, succ=tuple(every for _ in vals), initial=every)
+
+
+def satisfiable_over(
+    valuations: Sequence[frozenset[str]], formula: Formula, *, max_length: int, budget: int = 200_000
+) -> bool | None:
+    """True if some lasso over ``valuations`` (any order) of length <= ``max_length`` satisfies ``formula``, else None.
+
+    None is evidence, not proof: a longer lasso may exist.
+    """
+    w, _ = graph_witness(complete_quotient(valuations), formula, max_length=max_length, budget=budget)
     return True if w is not None else None
 
 
@@ -737,22 +747,24 @@ def sweep_items(families: Iterable[str] = FAMILIES, ns: Sequence[int] = DEFAULT_
     return [(name, n, rename_atoms(f, names)) for name, n, f in raw if len(first_appearance(f)) <= MAX_ATOMS]
 
 
-def run_one(name: str, n: int, formula: Formula, model: str, *, start: str = "empty", timeout: float, oracle_length: int = 6) -> Row:
-    """Plan ``formula`` in the venn world of its atom count; verify and confront with the oracle."""
-    import ltlplan
+def world_quotient(world, graph) -> Quotient:
+    """The bisimulation quotient of ``graph`` with the planner's start rule, computed independently.
+
+    Initial cells: those containing the start position whose labels are exactly the start's labels.
+    """
     from ltlplan.abstraction import locate
     from ltlplan.planner.verify import GEOMETRY_TOLERANCE
 
-    k = max(len(first_appearance(formula)), 1)
-    row = Row(family=name, n=n, model=model, start=start, formula=str(formula), size=size(formula), atoms=len(first_appearance(formula)))
-    try:
-        world = ltlplan.World.from_dict(venn_world(k, model=model, start=start))
-        graph = ltlplan.abstract(world)
-        p = ltlplan.plan(world, formula, timeout=timeout, graph=graph)
-    except Exception as err:  # noqa: BLE001 - a crash is a finding, recorded with its traceback
-        row.status = "error"
-        row.error = "".join(traceback.format_exception_only(type(err), err)).strip() + "\n" + traceback.format_exc(limit=6)
-        return row
+    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
+    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
+    x0 = np.asarray(world.robot.x0, float)[list(world.robot.position)]
+    here = world.labels_at(x0, tol=GEOMETRY_TOLERANCE)
+    initial = [c for c in locate(graph, x0, tol=GEOMETRY_TOLERANCE) if cells[c].labels == here]
+    return bisimulation_quotient(adjacency, [frozenset(c.labels) for c in cells], initial)
+
+
+def _record(row: Row, p) -> None:
+    """Copy a plan's status, bound and stats into ``row``."""
     st = dict(p.stats)
     row.status, row.bound = p.status, p.horizon
     row.time_s = float(st.get("time_total_s", 0.0))
@@ -762,29 +774,47 @@ def run_one(name: str, n: int, formula: Formula, model: str, *, start: str = "em
     row.time_lp_s = float(st.get("time_lp_s", 0.0))
     row.time_automaton_s = float(st.get("time_automaton_s", 0.0))
     row.stats = {key: v for key, v in st.items() if isinstance(v, (int, float, str))}
+
+
+def run_one(
+    name: str, n: int, formula: Formula, model: str, *, start: str = "empty", timeout: float, oracle_length: int = 6
+) -> Row:
+    """Plan ``formula`` in the venn world of its atom count, then check the answer independently.
+
+    ``sat``: :func:`ltlplan.verify_plan` and :func:`trace_holds`.  ``unsat`` /
+    ``unknown``: :func:`graph_witness` on the world's quotient (a witness
+    refutes ``unsat``); for ``unsat`` also the same search over the world's
+    valuations in any order (does the world or the formula make it impossible?).
+    A crash is recorded as status ``"error"`` with its traceback.
+    """
+    import ltlplan
+
+    k = len(first_appearance(formula))
+    row = Row(family=name, n=n, model=model, start=start, formula=str(formula), size=size(formula), atoms=k)
+    try:
+        world = ltlplan.World.from_dict(venn_world(max(k, 1), model=model, start=start))
+        graph = ltlplan.abstract(world)
+        p = ltlplan.plan(world, formula, timeout=timeout, graph=graph)
+    except Exception as err:  # noqa: BLE001 - a crash is a finding: record it with its traceback
+        row.status = "error"
+        row.error = "".join(traceback.format_exception_only(type(err), err)).strip() + "\n" + traceback.format_exc(limit=6)
+        return row
+    _record(row, p)
     if p.status == "sat":
         row.verified = bool(ltlplan.verify_plan(p, world, formula))
         row.trace_ok = trace_holds(formula, p.labels, p.loop)
         row.agree = row.verified and row.trace_ok
         return row
-    # unsat / unknown: the brute-force lasso search over the bisimulation quotient.
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    x0 = np.asarray(world.robot.x0, float)[list(world.robot.position)]
-    here = world.labels_at(x0, tol=GEOMETRY_TOLERANCE)
-    initial = [c for c in locate(graph, x0, tol=GEOMETRY_TOLERANCE) if cells[c].labels == here]
-    q = bisimulation_quotient(adjacency, [frozenset(c.labels) for c in cells], initial)
+    q = world_quotient(world, graph)
     w, exhaustive = graph_witness(q, formula, max_length=oracle_length)
     if w is not None:
         row.oracle = f"witness {len(w.blocks)}"
-        row.agree = p.status != "unsat"  # an unsat answer with a witness is a bug; unknown is a limit
+        row.agree = p.status != "unsat"  # a witness refutes unsat; against unknown it only shows a limit
     else:
         row.oracle = f"none<={oracle_length}" + ("" if exhaustive else " (budget)")
-        row.agree = True  # consistent with unsat (not a proof) and says nothing against unknown
+        row.agree = True  # consistent with unsat (not a proof), and nothing against unknown
     if p.status == "unsat":
-        # Is it the world (start, adjacency) or the formula itself?  Any order of the realised valuations.
-        free = Quotient(labels=q.labels, succ=tuple(tuple(range(len(q.labels))) for _ in q.labels), initial=tuple(range(len(q.labels))))
-        lw, _ = graph_witness(free, formula, max_length=3, budget=20_000)
+        lw, _ = graph_witness(complete_quotient(q.labels), formula, max_length=3, budget=20_000)
         row.ltl_witness = f"witness {len(lw.blocks)}" if lw is not None else "none<=3"
     return row
 
@@ -794,7 +824,7 @@ def sweep(
     *,
     ns: Sequence[int] = DEFAULT_NS,
     models: Sequence[str] = MODELS,
-    starts: Sequence[str] = ("empty",),
+    starts: Sequence[str] = tuple(STARTS),
     timeout: float = 10.0,
     progress: Callable[[Row], None] | None = None,
 ) -> list[Row]:
@@ -818,7 +848,10 @@ def _line(row: Row) -> str:
     )
 
 
-HEADER = f"{'family':15s} {'n':>3s} {'start':5s} {'model':6s} {'size':>5s} {'status':8s} {'bound':>5s} {'time_s':>8s} {'iter':>5s} {'lps':>5s} {'oracle':18s} check"
+HEADER = (
+    f"{'family':15s} {'n':>3s} {'start':5s} {'model':6s} {'size':>5s} {'status':8s} {'bound':>5s} "
+    f"{'time_s':>8s} {'iter':>5s} {'lps':>5s} {'oracle':18s} check"
+)
 
 
 def summary(rows: Sequence[Row]) -> dict:
@@ -843,7 +876,8 @@ def summary(rows: Sequence[Row]) -> dict:
 def markdown(rows: Sequence[Row]) -> str:
     """Per-family Markdown table: formulas, sat/unsat/unknown/error counts by start, worst time and bound."""
     starts = sorted({r.start for r in rows})
-    head = ["family", "formulas", "max size"] + [f"{s}: sat/unsat/unk" for s in starts] + ["max time (s)", "max bound", "max iters", "disagree"]
+    head = ["family", "formulas", "max size", *(f"{s}: sat/unsat/unk" for s in starts)]
+    head += ["max time (s)", "max bound", "max iters", "disagree"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name in dict.fromkeys(r.family for r in rows):
         rs = [r for r in rows if r.family == name]
@@ -851,7 +885,8 @@ def markdown(rows: Sequence[Row]) -> str:
         for s in starts:
             sub = [r for r in rs if r.start == s]
             count = {t: sum(1 for r in sub if r.status == t) for t in ("sat", "unsat", "unknown", "error")}
-            cells.append(f"{count['sat']}/{count['unsat']}/{count['unknown']}" + (f" +{count['error']} err" if count["error"] else ""))
+            errors = f" +{count['error']} err" if count["error"] else ""
+            cells.append(f"{count['sat']}/{count['unsat']}/{count['unknown']}{errors}")
         cells += [
             f"{max(r.time_s for r in rs):.2f}",
             str(max(r.bound for r in rs)),
@@ -870,7 +905,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--families", nargs="*", default=list(FAMILIES), metavar="NAME", help="families to run (default: all)")
     ap.add_argument("--n", nargs="*", type=int, default=list(DEFAULT_NS), help="parameters of the parameterized families")
     ap.add_argument("--models", nargs="*", default=list(MODELS), choices=MODELS)
-    ap.add_argument("--starts", nargs="*", default=list(STARTS), choices=sorted(STARTS), help="start squares of the world (default: both)")
+    ap.add_argument("--starts", nargs="*", default=list(STARTS), choices=sorted(STARTS), help="start squares (default: both)")
     ap.add_argument("--list", action="store_true", help="print the formulas and exit")
     ap.add_argument("--markdown", metavar="FILE.json", help="print the per-family Markdown table of a saved --out file and exit")
     args = ap.parse_args(argv)
@@ -887,13 +922,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     print(HEADER, flush=True)
     t0 = time.perf_counter()
-    rows = sweep(args.families, ns=args.n, models=args.models, starts=args.starts, timeout=args.timeout, progress=lambda r: print(_line(r), flush=True))
+    rows = sweep(
+        args.families, ns=args.n, models=args.models, starts=args.starts, timeout=args.timeout,
+        progress=lambda r: print(_line(r), flush=True),
+    )
     summ = summary(rows)
     summ["wall_s"] = round(time.perf_counter() - t0, 1)
     summ["timeout_s"] = args.timeout
     print(json.dumps({k: v for k, v in summ.items() if k not in ("disagreements", "errors")}, indent=1))
     for r in summ["disagreements"] + summ["errors"]:
-        print(f"PROBLEM {r['family']} {r['n']} {r['start']} {r['model']}: {r['status']} {r['formula']}\n{r['error']}", file=sys.stderr)
+        where = f"{r['family']} {r['n']} {r['start']} {r['model']}"
+        print(f"PROBLEM {where}: {r['status']} {r['formula']}\n{r['error']}", file=sys.stderr)
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
             json.dump({"rows": [asdict(r) for r in rows], "summary": summ}, fh, indent=1)
