@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -314,3 +316,16 @@ def test_zero_parameter_only_where_the_family_is_non_trivial():
     for name in ("and-f", "gf-equiv-xn", "tv-uu"):
         with pytest.raises(ValueError):
             fam.family(name, 0)
+
+
+def test_command_line_writes_rows_and_a_markdown_table(tmp_path, capsys):
+    out = tmp_path / "rows.json"
+    argv = ["--families", "u-right", "--n", "2", "--models", "single_integrator", "--timeout", "10", "--out", str(out)]
+    assert fam.main(argv) == 0
+    data = json.loads(out.read_text())
+    assert [(r["start"], r["status"]) for r in data["rows"]] == [("empty", "unsat"), ("full", "sat")]
+    assert data["summary"]["runs"] == 2 and not data["summary"]["disagreements"]
+    capsys.readouterr()
+    assert fam.main(["--markdown", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "| u-right | 1 | 3 | 0/1/0 | 1/0/0 |" in table
