@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 import ltlplan
 from ltlplan.bench import families as fam
 from ltlplan.spec import holds_lasso, parse, to_string
-from ltlplan.spec.testing import lassos
+from ltlplan.spec.testing import formulas, lassos
 
 # ---------------------------------------------------------------------------- sizes and literal text
 
@@ -243,6 +243,26 @@ def test_bisimulation_quotient_keeps_the_words(graph):
     full = [tuple(adjacency[i] | {i}) for i in range(n)]
     for length in (1, 2, 3, 4):
         assert _words(full, labels, [start], length) == _words(q.succ, q.labels, q.initial, length)
+
+
+@settings(max_examples=300)
+@given(formulas(("a", "b")), lassos(("a", "b")))
+def test_value_at_start_is_sound(f, lasso):
+    """Whenever the one-letter evaluation decides, it agrees with the semantics on every word with that first letter."""
+    word, loop = lasso
+    v = fam.value_at_start(f, word[0])
+    if v is not None:
+        assert v == holds_lasso(f, word, loop)
+
+
+def test_value_at_start_decides_what_the_first_letter_forces():
+    empty = frozenset()
+    assert fam.value_at_start(parse("p0 U p1"), empty) is False
+    assert fam.value_at_start(parse("G p0 | G p1"), empty) is False
+    assert fam.value_at_start(parse("p0 R (p0 | p1)"), empty) is False
+    assert fam.value_at_start(parse("G(!p0 -> (p1 <-> !p2))"), empty) is False
+    assert fam.value_at_start(parse("F p0"), empty) is None
+    assert fam.value_at_start(parse("p0 W p1"), frozenset({"p1"})) is True
 
 
 def test_satisfiable_over_finds_witnesses_and_not_for_contradictions():

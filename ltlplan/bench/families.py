@@ -53,7 +53,24 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ltlplan.spec import Atom, Formula, holds_finite, holds_lasso, parse, size, substitute
-from ltlplan.spec.formula import Binary, Unary
+from ltlplan.spec.formula import (
+    Always,
+    And,
+    Binary,
+    Constant,
+    Equiv,
+    Eventually,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongRelease,
+    Unary,
+    Until,
+    WeakUntil,
+    Xor,
+)
 
 # ---------------------------------------------------------------------------- the tables
 
@@ -688,6 +705,62 @@ def satisfiable_over(
     return True if w is not None else None
 
 
+def value_at_start(f: Formula, letter: frozenset[str]) -> bool | None:
+    """The truth of ``f`` at position 0 knowing only the letter there: True, False, or None (depends on the future).
+
+    Kleene three-valued logic on the one-step expansion laws, with every
+    ``X`` (the rest of the word) unknown:
+
+        F g = g | X F g      G g = g & X G g      g U h = g W h = h | (g & X(...))
+        g R h = g M h = h & (g | X(...))          X g = unknown
+
+    Sound: a False here means no word starting with ``letter`` satisfies ``f``,
+    so a world whose runs all start with that letter cannot satisfy it.
+    """
+    unknown = None
+
+    def neg(a):
+        return None if a is None else not a
+
+    def conj(a, b):
+        return False if a is False or b is False else (None if a is None or b is None else True)
+
+    def disj(a, b):
+        return neg(conj(neg(a), neg(b)))
+
+    def ev(g: Formula):
+        if isinstance(g, Constant):
+            return bool(g.value)
+        if isinstance(g, Atom):
+            return g.name in letter
+        if isinstance(g, Next):
+            return unknown
+        if isinstance(g, Not):
+            return neg(ev(g.arg))
+        if isinstance(g, Eventually):
+            return disj(ev(g.arg), unknown)
+        if isinstance(g, Always):
+            return conj(ev(g.arg), unknown)
+        a, b = ev(g.left), ev(g.right)
+        if isinstance(g, And):
+            return conj(a, b)
+        if isinstance(g, Or):
+            return disj(a, b)
+        if isinstance(g, Implies):
+            return disj(neg(a), b)
+        if isinstance(g, Equiv):
+            return None if a is None or b is None else a == b
+        if isinstance(g, Xor):
+            return None if a is None or b is None else a != b
+        if isinstance(g, (Until, WeakUntil)):
+            return disj(b, conj(a, unknown))
+        if isinstance(g, (Release, StrongRelease)):
+            return conj(b, disj(a, unknown))
+        raise TypeError(f"unknown formula node {type(g).__name__}")
+
+    return ev(f)
+
+
 def trace_holds(formula: Formula, labels: Sequence[frozenset[str]], loop: int | None) -> bool:
     """The oracle on a plan's label trace: lasso on labels[0..K-1] with loop l, else the finite semantics on labels[0..K]."""
     if loop is not None:
@@ -727,6 +800,7 @@ class Row:
     trace_ok: bool | None = None
     oracle: str = ""  # "witness K" | "none<=L" | "none<=L (budget)"
     ltl_witness: str = ""  # unsat rows: a lasso over the world's valuations from any start ("witness K") or "none<=L"
+    start_refuted: bool | None = None  # unsat rows: value_at_start is False for the start's letter (a proof)
     agree: bool | None = None
     error: str = ""
     stats: dict = field(default_factory=dict)
@@ -816,6 +890,7 @@ def run_one(
     if p.status == "unsat":
         lw, _ = graph_witness(complete_quotient(q.labels), formula, max_length=3, budget=20_000)
         row.ltl_witness = f"witness {len(lw.blocks)}" if lw is not None else "none<=3"
+        row.start_refuted = all(value_at_start(formula, q.labels[b]) is False for b in q.initial)
     return row
 
 
