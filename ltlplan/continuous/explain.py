@@ -31,16 +31,22 @@ Methods:
              ray's support, then deletion filtering (one LP per remaining step;
              each infeasible solve's ray prunes further).  Irreducible: dropping
              any one step of the result makes the subsystem feasible.
+``dilate``   the ``core`` and, when it is shift-invariant, also the core that
+             keeps ``x_0``; then the time variants of both that are infeasible
+             too (:mod:`ltlplan.continuous.generalize`: one LP each, within a
+             budget equal to the LPs spent on the cores).  Several lemmas per
+             candidate, so fewer candidates.
 """
 
 from __future__ import annotations
 
+from ltlplan.continuous.generalize import generalize
 from ltlplan.continuous.lemma import Lemma
 from ltlplan.continuous.lp import Solver, System, ray_support
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.errors import LtlplanError
 
-METHODS = ("trivial", "prefix", "prefix-seed", "core")
+METHODS = ("trivial", "prefix", "prefix-seed", "core", "dilate")
 
 
 class Explanation(tuple):
@@ -93,8 +99,10 @@ def explain(
         from ltlplan.continuous.seed import seed_prefix_lemma
 
         lemmas = (seed_prefix_lemma(solver),)
-    else:
+    elif method == "core":
         lemmas = (core_lemma(solver),)
+    else:
+        lemmas = dilated_lemmas(solver, calls0, method)
     return Explanation(lemmas, lp_calls=problem.stats.calls - calls0, time_s=problem.stats.time_s - time0)
 
 
@@ -142,13 +150,18 @@ def prefix_lemma(solver: Solver, method: str = "prefix") -> Lemma:
     return Lemma(tuple((t, solver.cells[t]) for t in range(k + 2)), method=method)
 
 
-def core_lemma(solver: Solver, method: str = "core") -> Lemma:
-    """An irreducible infeasible set of steps (see the module docstring)."""
+def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -> Lemma:
+    """An irreducible infeasible set of steps (see the module docstring).
+
+    ``keep_x0``: do not try to drop ``x_0`` (start from the earliest infeasible
+    prefix), which gives the core of the infeasibility *from the start state*
+    rather than a shift-invariant one.
+    """
     K, loop = solver.K, solver.loop
     everything = frozenset(range(K + 1))
     # the closure is needed iff the path without it is feasible
     closure = loop is not None and solver.feasible(System(everything, use_x0=True), purpose=method)
-    groups, shiftable, solved = _start_set(solver, everything, closure, method)
+    groups, shiftable, solved = _start_set(solver, everything, closure, method, keep_x0=keep_x0)
 
     def system(gs) -> System:
         return System(frozenset(gs), use_x0=not shiftable, closure=closure, tightened=not shiftable)
@@ -167,7 +180,32 @@ def core_lemma(solver: Solver, method: str = "core") -> Lemma:
     return Lemma(lits, shiftable=shiftable, method=method)
 
 
-def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str):
+def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple[Lemma, ...]:
+    """Both cores (shift-invariant, and from ``x_0``) and their time variants (:mod:`ltlplan.continuous.generalize`).
+
+    The two cores answer different questions: a shift-invariant core holds at
+    every time but may need many steps to pin down internal states that no
+    bound constrains; a core from ``x_0`` is tied to the start but is short
+    when the start state is what makes the candidate infeasible (measured:
+    the double integrator favours the first, random systems with free
+    internal states the second; both together are within ~25 % of the better
+    one's LP count on either).  The dilation budget is the LPs spent so far
+    on this candidate (``calls0``: the problem's count before), so it at
+    most doubles them.
+    """
+    problem = solver.problem
+    lemmas = [core_lemma(solver, method)]
+    if lemmas[0].shiftable:
+        lemmas.append(core_lemma(solver, method, keep_x0=True))
+    budget = problem.stats.calls - calls0
+    for core in tuple(lemmas):
+        before = problem.stats.calls
+        lemmas.extend(generalize(problem, core, solver, budget=budget))
+        budget -= problem.stats.calls - before
+    return tuple(lemmas)
+
+
+def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str, *, keep_x0: bool = False):
     """``(groups, shiftable, solved)``: an infeasible start set for the deletion filter.
 
     ``shiftable`` says whether it is infeasible without ``x0`` (free window start,
@@ -175,10 +213,11 @@ def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str
     already solved with a ray (the free probe asks for one, so the first ray
     shrink does not solve it again), else None.
     """
-    free = System(everything, use_x0=False, closure=closure, tightened=False)
-    solved = solver.solve(free, purpose=method, want_ray=True)
-    if not solved[0].feasible:
-        return everything, True, solved
+    if not (keep_x0 and not closure):
+        free = System(everything, use_x0=False, closure=closure, tightened=False)
+        solved = solver.solve(free, purpose=method, want_ray=True)
+        if not solved[0].feasible:
+            return everything, True, solved
     if closure:
         return everything, False, None
     k = earliest_infeasible_prefix(solver, purpose=method)

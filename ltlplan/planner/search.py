@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 
 from ltlplan.abstraction import abstract, locate
-from ltlplan.continuous import ContinuousProblem, check, explain, formulation_for
+from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain, formulation_for
 from ltlplan.discrete import BmcEncoder, ReachEncoder, graph_satisfiable, reach_avoid_form
 from ltlplan.errors import SpecError, WorldError
 from ltlplan.planner.plan import SAT, UNKNOWN, UNSAT, Plan
@@ -35,8 +35,9 @@ from ltlplan.planner.verify import GEOMETRY_TOLERANCE, verify_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import Formula
 
-EXPLAIN_METHODS = ("trivial", "prefix", "core")
-DEFAULT_EXPLAIN = "core"
+EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
+#: Chosen by measurement: docs/benchmarks.md, "Counterexample strategies".
+DEFAULT_EXPLAIN = "dilate"
 ENCODINGS = ("auto", "bmc", "reach")
 
 
@@ -106,8 +107,12 @@ def plan(
     initial = _initial_cells(world, graph)
     stats.extra.update(cells=len(cells), edges=graph.number_of_edges())
 
+    problem = None
+
     def answer(status: str, horizon: int, **kw) -> Plan:
         stats.time_total_s = time.perf_counter() - start
+        if problem is not None:  # the LP calls by purpose (check, core, generalize, ...) and numerical events
+            stats.extra.update({k: v for k, v in problem.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")})
         return Plan(status=status, spec=spec_text, horizon=horizon, dynamics=_dynamics(robot), stats=stats.as_dict(), **kw)
 
     t = time.perf_counter()
@@ -120,58 +125,62 @@ def plan(
 
     n = np.asarray(robot.A).shape[0]
     problem = ContinuousProblem.build(robot, graph, samples_only=samples_only, formulation=formulation_for(n))
+    problem.set_deadline(deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
     reach = reach_avoid_form(formula) if encoding in ("auto", "reach") else None
     if encoding == "reach" and reach is None:
         raise SpecError(f"{spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
     Encoder = ReachEncoder if reach is not None else BmcEncoder
     shiftable: list[tuple[tuple[int, int], ...]] = []
 
-    with Encoder(adjacency, labels, initial, formula) as enc:
-        if seed is not None and hasattr(enc, "randomize"):
-            enc.randomize(seed)
-        for K in range(0, max_horizon + 1):
-            if progress is not None:
-                progress({"bound": K, "elapsed_s": time.perf_counter() - start, **stats.as_dict()})
-            for lits in shiftable:  # the shifts of old lemmas that fit in the new last step
-                lemma_clause = _shift_clause(enc, lits, K - max(s for s, _ in lits))
-                if lemma_clause is not None:
-                    enc.add_clause(lemma_clause)
-                    stats.clauses_learned += 1
-            while True:
-                if time.perf_counter() > deadline:
-                    return answer(UNKNOWN, K)
-                stats.iterations += 1
-                stats.sat_calls += 1
-                t = time.perf_counter()
-                cand = enc.solve(K)
-                stats.time_sat_s += time.perf_counter() - t
-                if cand is None:
-                    break
-                t = time.perf_counter()
-                result = check(problem, cand.cells, cand.loop)
-                stats.lp_calls += 1
-                stats.time_lp_s += time.perf_counter() - t
-                if result.feasible:
-                    found = _make_plan(answer, cand, result, cells, robot)
+    K = 0
+    try:
+        with Encoder(adjacency, labels, initial, formula) as enc:
+            if seed is not None and hasattr(enc, "randomize"):
+                enc.randomize(seed)
+            for K in range(0, max_horizon + 1):
+                if progress is not None:
+                    progress({"bound": K, "elapsed_s": time.perf_counter() - start, **stats.as_dict()})
+                for lits in shiftable:  # the shifts of old lemmas that fit in the new last step
+                    lemma_clause = _shift_clause(enc, lits, K - max(s for s, _ in lits))
+                    if lemma_clause is not None:
+                        enc.add_clause(lemma_clause)
+                        stats.clauses_learned += 1
+                while True:
+                    if time.perf_counter() > deadline:
+                        return answer(UNKNOWN, K)
+                    stats.iterations += 1
+                    stats.sat_calls += 1
                     t = time.perf_counter()
-                    verdict = verify_plan(found, world, formula, samples_only=samples_only)
-                    stats.time_verify_s += time.perf_counter() - t
-                    if verdict.ok:
-                        stats.time_total_s = time.perf_counter() - start
-                        return dataclasses.replace(found, stats=stats.as_dict())
-                    # A feasible LP whose trajectory fails exact verification is a numerical
-                    # defect; never report it, exclude just this candidate and go on.
-                    stats.verification_failures += 1
-                    stats.extra.setdefault("verification_messages", []).append(verdict.violation)
-                    enc.block(cand)
-                    stats.clauses_learned += 1
-                    continue
-                t = time.perf_counter()
-                lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
-                stats.lp_calls += getattr(lemmas, "lp_calls", 0)
-                stats.time_lp_s += time.perf_counter() - t
-                for lemma in lemmas:
-                    stats.clauses_learned += _learn(enc, lemma, K, shiftable)
+                    cand = enc.solve(K)
+                    stats.time_sat_s += time.perf_counter() - t
+                    if cand is None:
+                        break
+                    t = time.perf_counter()
+                    result = check(problem, cand.cells, cand.loop)
+                    stats.lp_calls += 1
+                    stats.time_lp_s += time.perf_counter() - t
+                    if result.feasible:
+                        found = _make_plan(answer, cand, result, cells, robot)
+                        t = time.perf_counter()
+                        verdict = verify_plan(found, world, formula, samples_only=samples_only)
+                        stats.time_verify_s += time.perf_counter() - t
+                        if verdict.ok:
+                            return dataclasses.replace(found, stats=answer(SAT, K).stats)
+                        # A feasible LP whose trajectory fails exact verification is a numerical
+                        # defect; never report it, exclude just this candidate and go on.
+                        stats.verification_failures += 1
+                        stats.extra.setdefault("verification_messages", []).append(verdict.violation)
+                        enc.block(cand)
+                        stats.clauses_learned += 1
+                        continue
+                    t = time.perf_counter()
+                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
+                    stats.lp_calls += getattr(lemmas, "lp_calls", 0)
+                    stats.time_lp_s += time.perf_counter() - t
+                    for lemma in lemmas:
+                        stats.clauses_learned += _learn(enc, lemma, K, shiftable)
+    except TimeLimitReached:  # an LP was cut short: it has no verdict, so nothing was learned from it
+        return answer(UNKNOWN, K)
     return answer(UNKNOWN, max_horizon)
 
 

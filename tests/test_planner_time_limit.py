@@ -1,0 +1,47 @@
+"""The planner's time limit reaches the LP layer: an LP cut short ends the search as unknown, never as a lemma."""
+
+from __future__ import annotations
+
+import ltlplan
+import ltlplan.planner.search as search
+from ltlplan.continuous import TimeLimitReached
+from ltlplan.world import World
+
+WORLD = {
+    "workspace": {"box": [[0, 10], [0, 10]]},
+    "obstacles": [{"name": "wall", "box": [[4, 6], [0, 8]]}],
+    "regions": {"goal": {"box": [[8, 10], [0, 2]]}},
+    "robot": {"model": "double_integrator", "dt": 1.0, "u_max": 1.0, "x0": [1, 1, 0, 0]},
+}
+
+
+def test_an_lp_cut_by_the_deadline_gives_unknown(monkeypatch):
+    world = World.from_dict(WORLD)
+    calls = {"explain": 0}
+    real = search.explain
+
+    def explain(*args, **kw):
+        calls["explain"] += 1
+        if calls["explain"] == 3:
+            raise TimeLimitReached("test")
+        return real(*args, **kw)
+
+    monkeypatch.setattr(search, "explain", explain)
+    plan = ltlplan.plan(world, "F goal", timeout=60)
+    assert plan.status == "unknown" and calls["explain"] == 3
+    assert plan.states is None or len(plan.states) == 0
+
+
+def test_the_deadline_is_handed_to_the_lp_layer(monkeypatch):
+    world = World.from_dict(WORLD)
+    seen = []
+    real = search.ContinuousProblem.set_deadline
+
+    def set_deadline(self, deadline):
+        seen.append(deadline)
+        return real(self, deadline)
+
+    monkeypatch.setattr(search.ContinuousProblem, "set_deadline", set_deadline)
+    plan = ltlplan.plan(world, "F goal", timeout=30)
+    assert plan.status == "sat"
+    assert len(seen) == 1 and seen[0] is not None and seen[0] > 0
