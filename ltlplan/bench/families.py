@@ -35,7 +35,9 @@ on every formula of the selected families, checks each ``sat`` plan
 independently (:func:`ltlplan.verify_plan` and the semantic oracle on the plan's
 label trace) and confronts every answer with :func:`graph_witness`, a
 brute-force search for a lasso of the cell graph's bisimulation quotient whose
-word satisfies the formula (independent of the planner's automaton).
+word satisfies the formula (independent of the planner's automaton); an
+``unsat`` that the start's letter alone decides is proved by
+:func:`value_at_start` (three-valued evaluation of the one-step expansion).
 
 Command line: ``python -m ltlplan.bench.families [--timeout S] [--out FILE.json]``.
 """
