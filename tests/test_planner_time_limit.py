@@ -45,3 +45,39 @@ def test_the_deadline_is_handed_to_the_lp_layer(monkeypatch):
     plan = ltlplan.plan(world, "F goal", timeout=30)
     assert plan.status == "sat"
     assert len(seen) == 1 and seen[0] is not None and seen[0] > 0
+
+
+def test_the_sat_call_and_the_automaton_stop_at_the_deadline():
+    # Interrupting pysat and the tableau: a deadline already passed gives TimeoutError, never an answer.
+    import time
+
+    import pytest
+
+    from ltlplan.discrete import BmcEncoder, graph_satisfiable, ltl_to_gba
+    from ltlplan.spec import parse
+
+    f = parse("GF a & GF b")
+    adjacency, labels = [(1,), (0,)], [frozenset({"a"}), frozenset({"b"})]
+    past = time.perf_counter() - 1.0
+    with pytest.raises(TimeoutError):
+        ltl_to_gba(f, deadline=past)
+    with pytest.raises(TimeoutError):
+        graph_satisfiable(adjacency, labels, [0], f, deadline=past)
+    with BmcEncoder(adjacency, labels, [0], f) as enc:
+        with pytest.raises(TimeoutError):
+            enc.solve(3, deadline=past)
+        # a later deadline answers as without one, and the solver stays usable after an interrupt
+        future = time.perf_counter() + 60.0
+        assert (enc.solve(3, deadline=future) is None) == (enc.solve(3) is None)
+    assert graph_satisfiable(adjacency, labels, [0], f, deadline=time.perf_counter() + 60) is not None
+
+
+def test_a_stopped_automaton_stage_is_unknown(monkeypatch):
+    world = World.from_dict(WORLD)
+
+    def slow(*args, **kw):
+        raise TimeoutError("test")
+
+    monkeypatch.setattr(search, "graph_satisfiable", slow)
+    plan = ltlplan.plan(world, "F goal", timeout=60)
+    assert plan.status == "unknown" and plan.stats["stopped_in"] == "automaton"

@@ -70,6 +70,8 @@ Simplifications (each keeps the language):
 
 from __future__ import annotations
 
+import time
+
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Collection, Iterator
@@ -252,11 +254,13 @@ def _without_implied(obligations: frozenset[Formula]) -> frozenset[Formula]:
     return frozenset(f for f in obligations if Always(f) not in obligations)
 
 
-def ltl_to_gba(formula: Formula) -> GBA:
+def ltl_to_gba(formula: Formula, *, deadline: float | None = None) -> GBA:
     """A transition-based generalized Büchi automaton accepting exactly the
     infinite words (sequences of sets of true atoms) that satisfy ``formula``.
 
     See the module docstring for the construction and its correctness.
+    ``deadline`` (a ``time.perf_counter()`` instant): :class:`TimeoutError`
+    once it has passed (the construction is exponential in the worst case).
     """
     phi = nnf(formula)
     evs = eventualities(phi)
@@ -294,6 +298,8 @@ def ltl_to_gba(formula: Formula) -> GBA:
     initial = state(frozenset({phi}))
     transitions: list[Transition] = []
     while queue:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise TimeoutError(f"the time limit was reached while building the automaton ({len(obligations)} states so far)")
         s = queue.popleft()
         q = state_of[s]
         # Sorted so the automaton (state numbering included) is deterministic.

@@ -84,6 +84,7 @@ from __future__ import annotations
 
 import operator
 import random
+import threading
 import time
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
@@ -376,12 +377,20 @@ class PathEncoder:
         self._add(clause + loop)
         self._lemmas += 1
 
-    def solve(self, bound: int, *, assumptions: Sequence[int] = ()) -> Candidate | None:
-        """A path of exactly this bound whose trace satisfies the formula, or None."""
+    def solve(self, bound: int, *, assumptions: Sequence[int] = (), deadline: float | None = None) -> Candidate | None:
+        """A path of exactly this bound whose trace satisfies the formula, or None.
+
+        ``deadline`` (a ``time.perf_counter()`` instant): the SAT call is
+        interrupted then and :class:`TimeoutError` raised — an interrupted
+        call has no answer.
+        """
         act = self._ensure_bound(bound)
         extra = self._check_lits(assumptions)
         t0 = time.perf_counter()
-        ok = self._solver.solve(assumptions=[act] + extra)
+        if deadline is None:
+            ok = self._solver.solve(assumptions=[act] + extra)
+        else:
+            ok = self._solve_until(deadline, [act] + extra)
         self._time += time.perf_counter() - t0
         self._calls += 1
         if not ok:
@@ -389,6 +398,21 @@ class PathEncoder:
         model = self._solver.get_model()
         cells = tuple(self._decode_cell(model, t) for t in range(bound + 1))
         return Candidate(cells, self._loop_of(bound, model))
+
+    def _solve_until(self, deadline: float, assumptions: list[int]) -> bool:
+        left = deadline - time.perf_counter()
+        if left <= 0:
+            raise TimeoutError("the time limit was reached before the SAT call")
+        timer = threading.Timer(left, self._solver.interrupt)
+        timer.start()
+        try:
+            ok = self._solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
+        finally:
+            timer.cancel()
+        if ok is None:
+            self._solver.clear_interrupt()
+            raise TimeoutError("the SAT call was interrupted at the time limit")
+        return ok
 
     def randomize(self, seed: int) -> None:
         """Give every cell variable (present and future) a random preferred polarity."""

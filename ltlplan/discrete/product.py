@@ -34,6 +34,8 @@ bound is an upper bound on the shortest satisfying lasso, not a lower bound.
 
 from __future__ import annotations
 
+import time
+
 from dataclasses import dataclass
 from typing import Collection, Sequence
 
@@ -78,13 +80,15 @@ def graph_satisfiable(
     formula: Formula,
     *,
     automaton: GBA | None = None,
+    deadline: float | None = None,
 ) -> Witness | None:
     """A lasso of the graph whose word satisfies ``formula``, or None iff no run does.
 
     ``adjacency[i]`` are the nodes reachable from i in one move (a self-loop is
     always added), ``labels[i]`` the atoms true at i, ``initial`` the allowed
     start nodes.  ``automaton`` may pass a prebuilt ``ltl_to_gba(formula)``.
-    Raises ValueError on a malformed graph.
+    Raises ValueError on a malformed graph, and :class:`TimeoutError` once
+    ``deadline`` (a ``time.perf_counter()`` instant) has passed.
     """
     n = len(adjacency)
     if len(labels) != n:
@@ -99,8 +103,8 @@ def graph_satisfiable(
     bad = [c for c in starts if not 0 <= c < n]
     if bad:
         raise ValueError(f"initial nodes outside 0..{n - 1}: {bad}")
-    gba = ltl_to_gba(formula) if automaton is None else automaton
-    product = _Product(gba, successors, [frozenset(l) for l in labels], starts)
+    gba = ltl_to_gba(formula, deadline=deadline) if automaton is None else automaton
+    product = _Product(gba, successors, [frozenset(l) for l in labels], starts, deadline=deadline)
     found = product.accepting_lasso()
     return None if found is None else Witness(*found)
 
@@ -118,7 +122,7 @@ def gba_accepts_lasso(gba: GBA, word: Sequence[Collection[str]], loop: int) -> b
 class _Product:
     """The reachable part of (Kripke structure) × (automaton), built once."""
 
-    def __init__(self, gba: GBA, successors, labels, starts) -> None:
+    def __init__(self, gba: GBA, successors, labels, starts, *, deadline: float | None = None) -> None:
         self.gba = gba
         self.full = (1 << gba.num_acceptance_sets) - 1
         # Nodes are numbered in breadth-first discovery order, which is also the
@@ -157,6 +161,8 @@ class _Product:
                     add(c, q0, 0, -1)
         u = 0
         while u < len(self.cell):
+            if deadline is not None and u % 1024 == 0 and time.perf_counter() > deadline:
+                raise TimeoutError(f"the time limit was reached while exploring the product ({u} nodes so far)")
             c, q = self.cell[u], state[u]
             key = (q, labels[c])
             if key not in moves:

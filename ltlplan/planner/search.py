@@ -116,7 +116,12 @@ def plan(
         return Plan(status=status, spec=spec_text, horizon=horizon, dynamics=_dynamics(robot), stats=stats.as_dict(), **kw)
 
     t = time.perf_counter()
-    witness = graph_satisfiable(adjacency, labels, initial, formula)
+    try:
+        witness = graph_satisfiable(adjacency, labels, initial, formula, deadline=deadline)
+    except TimeoutError:
+        stats.time_automaton_s = time.perf_counter() - t
+        stats.extra["stopped_in"] = "automaton"
+        return answer(UNKNOWN, 0)
     stats.time_automaton_s = time.perf_counter() - t
     if witness is None:
         return answer(UNSAT, 0)
@@ -151,7 +156,7 @@ def plan(
                     stats.iterations += 1
                     stats.sat_calls += 1
                     t = time.perf_counter()
-                    cand = enc.solve(K)
+                    cand = enc.solve(K, deadline=deadline)
                     stats.time_sat_s += time.perf_counter() - t
                     if cand is None:
                         break
@@ -179,7 +184,8 @@ def plan(
                     stats.time_lp_s += time.perf_counter() - t
                     for lemma in lemmas:
                         stats.clauses_learned += _learn(enc, lemma, K, shiftable)
-    except TimeLimitReached:  # an LP was cut short: it has no verdict, so nothing was learned from it
+    except (TimeLimitReached, TimeoutError) as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
+        stats.extra["stopped_in"] = "lp" if isinstance(exc, TimeLimitReached) else "sat"
         return answer(UNKNOWN, K)
     return answer(UNKNOWN, max_horizon)
 
