@@ -377,11 +377,11 @@ def _fig4_cell(recs, key) -> str:
 
 
 def render_strategies(results: dict) -> str:
-    """trivial vs prefix vs core: status, iterations, LPs, clauses, time, per instance."""
+    """trivial vs prefix vs core vs dilate: status, iterations, LPs, clauses, time, per instance."""
     recs = _section(results, "strategies")
     if not recs:
         return "_Not run._"
-    order = {"trivial": 0, "prefix": 1, "core": 2}
+    order = {"trivial": 0, "prefix": 1, "core": 2, "dilate": 3}
     body = []
     for (inst, method), runs in sorted(_by(recs, "instance", "explain").items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 9))):
         r = runs[0]
