@@ -54,12 +54,17 @@ def time_left(deadline: float | None) -> float:
 
 @dataclass(frozen=True, eq=False)
 class Outcome:
-    """One solve: ``status``, the column values if feasible, a Farkas ray (row multipliers) if available."""
+    """One solve: ``status``, the column values if feasible, a Farkas ray (row multipliers) if available.
+
+    ``retries`` names the fallbacks the solve needed (``cold``, ``primal``,
+    ``primal_presolve``, ``ipm``), in order; empty when the first run decided.
+    """
 
     status: str
     values: np.ndarray | None
     ray: np.ndarray | None
     seconds: float
+    retries: tuple[str, ...] = ()
 
     @property
     def feasible(self) -> bool:
@@ -124,18 +129,21 @@ class HighsSession:
         # Our costs are >= 0 on columns bounded below by 0, so no LP here is unbounded:
         # "unbounded or infeasible" can only mean infeasible.
         decided = (S.kOptimal, S.kInfeasible, S.kUnboundedOrInfeasible)
+        retries = []
         status = self._limited_run(deadline)
         if status not in decided:
             h.clearSolver()  # a cold restart settles most numerical troubles
+            retries.append("cold")
             status = self._limited_run(deadline)
         if status not in decided:
             # Measured on LPs where the dual simplex ends "Unknown" even cold, with or without
             # presolve (random systems, n = 10 and 20): the primal simplex decides them.
             try:
                 h.setOptionValue("simplex_strategy", PRIMAL_SIMPLEX)
-                for presolve in (self._presolve, "on"):
+                for name, presolve in (("primal", self._presolve), ("primal_presolve", "on")):
                     h.setOptionValue("presolve", presolve)
                     h.clearSolver()
+                    retries.append(name)
                     status = self._limited_run(deadline)
                     if status in decided:
                         break
@@ -146,18 +154,19 @@ class HighsSession:
             try:
                 h.setOptionValue("solver", "ipm")
                 h.clearSolver()
+                retries.append("ipm")
                 status = self._limited_run(deadline)
             finally:
                 h.setOptionValue("solver", "choose")
         seconds = time.perf_counter() - t0
         if status == S.kOptimal:
-            return Outcome(FEASIBLE, np.array(h.getSolution().col_value), None, seconds)
+            return Outcome(FEASIBLE, np.array(h.getSolution().col_value), None, seconds, tuple(retries))
         if status in (S.kInfeasible, S.kUnboundedOrInfeasible):
             ray = None
             if want_ray:
                 _, has, values = h.getDualRay()
                 ray = np.asarray(values, float) if has else None
-            return Outcome(INFEASIBLE, None, ray, seconds)
+            return Outcome(INFEASIBLE, None, ray, seconds, tuple(retries))
         raise SolverError(f"HiGHS could not decide the LP: {h.modelStatusToString(status)}")
 
     def _limited_run(self, deadline: float | None):

@@ -239,9 +239,7 @@ class Solver:
 
     def _session(self, lp: CandidateLp):
         if lp.start not in self._sessions:
-            self._sessions[lp.start] = SESSIONS[self.problem.solver](
-                lp.matrix, presolve=self.problem.formulation == "sparse"
-            )
+            self._sessions[lp.start] = SESSIONS[self.problem.solver](lp.matrix, presolve=lp.start is None)
         return self._sessions[lp.start]
 
     def solve(self, system: System, *, purpose: str, cost=None, want_ray: bool = False) -> tuple[Outcome, CandidateLp]:
@@ -260,6 +258,8 @@ class Solver:
             self.problem.stats.count("time_limit_reached")
             raise
         self.problem.stats.record(purpose, out.seconds)
+        for retry in out.retries:
+            self.problem.stats.count(f"retry_{retry}")
         self._memo[system] = out.feasible
         return out, lp
 
