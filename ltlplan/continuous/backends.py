@@ -32,6 +32,8 @@ FEASIBLE, INFEASIBLE = "feasible", "infeasible"
 clock = time.perf_counter
 #: HiGHS ``simplex_strategy`` values.
 CHOOSE_SIMPLEX, PRIMAL_SIMPLEX = 0, 4
+#: HiGHS ``random_seed`` of a cold retry after a cold first run (the default seed is 0).
+RETRY_SEED = 1
 
 
 class TimeLimitReached(Exception):
@@ -56,7 +58,7 @@ def time_left(deadline: float | None) -> float:
 class Outcome:
     """One solve: ``status``, the column values if feasible, a Farkas ray (row multipliers) if available.
 
-    ``retries`` names the fallbacks the solve needed (``cold``, ``primal``,
+    ``retries`` names the fallbacks the solve needed (``cold`` or ``reseeded``, ``primal``,
     ``primal_presolve``, ``ipm``), in order; empty when the first run decided.
     """
 
@@ -111,6 +113,7 @@ class HighsSession:
         self._cols = np.arange(ncol, dtype=np.int32)
         self._cost = np.zeros(ncol)
         self._limit = float("inf")  # the time_limit option as last set
+        self._has_basis = False  # whether the next run starts from the basis of an earlier one
 
     def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
         hs, h = self._hs, self.h
@@ -130,11 +133,23 @@ class HighsSession:
         # "unbounded or infeasible" can only mean infeasible.
         decided = (S.kOptimal, S.kInfeasible, S.kUnboundedOrInfeasible)
         retries = []
+        warm = self._has_basis
         status = self._limited_run(deadline)
         if status not in decided:
             h.clearSolver()  # a cold restart settles most numerical troubles
-            retries.append("cold")
-            status = self._limited_run(deadline)
+            if warm:
+                retries.append("cold")
+                status = self._limited_run(deadline)
+            else:
+                # The first run was already cold: repeating it repeats the same pivots (measured on
+                # random n = 50 mazes: same iteration count, same failure, 0.2-1.1 s each), so the
+                # restart changes the simplex's random tie-breaking instead.
+                retries.append("reseeded")
+                try:
+                    h.setOptionValue("random_seed", RETRY_SEED)
+                    status = self._limited_run(deadline)
+                finally:
+                    h.setOptionValue("random_seed", 0)
         if status not in decided:
             # Measured on LPs where the dual simplex ends "Unknown" even cold, with or without
             # presolve (random systems, n = 10 and 20): the primal simplex decides them.
@@ -182,6 +197,7 @@ class HighsSession:
             self.h.setOptionValue("time_limit", limit)
             self._limit = limit
         status = self._run()
+        self._has_basis = True
         if status == self._hs.HighsModelStatus.kTimeLimit:
             raise TimeLimitReached("HiGHS stopped on the time limit")
         return status

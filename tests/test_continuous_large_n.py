@@ -1,0 +1,82 @@
+"""Large state dimensions: the retry chain's restarts, and verdicts that agree across formulations at n = 50."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ltlplan.continuous import check
+from ltlplan.continuous.backends import RETRY_SEED, HighsSession, ScipySession
+from ltlplan.continuous.bench import maze_instance, spread
+
+pytest.importorskip("highspy")
+
+
+def random_lp(seed: int, feasible: bool):
+    """``M x <= hi`` with box columns; a feasible point is planted, or two rows contradict."""
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(14, 7))
+    x = rng.uniform(-1, 1, size=7)
+    hi = M @ x + rng.uniform(0.1, 1.0, size=14)
+    if not feasible:
+        M[1] = -M[0]
+        hi[1] = -hi[0] - 1.0
+    import scipy.sparse as sp
+
+    return sp.csc_matrix(M), (np.full(14, -np.inf), hi, np.full(7, -2.0), np.full(7, 2.0))
+
+
+class Recorder:
+    """Wrap a session's ``_run``: record the HiGHS random seed of every run; the first ``fails`` report Unknown."""
+
+    def __init__(self, session: HighsSession, fails: int) -> None:
+        import highspy
+
+        self.session, self.left = session, fails
+        self.real = session._run
+        self.seeds = []
+        self.unknown = highspy.HighsModelStatus.kUnknown
+
+    def __call__(self):
+        self.seeds.append(self.session.h.getOptionValue("random_seed")[1])
+        status = self.real()
+        if self.left > 0:
+            self.left -= 1
+            return self.unknown
+        return status
+
+
+@settings(max_examples=15)
+@given(seed=st.integers(0, 10_000), feasible=st.booleans())
+def test_a_cold_first_run_is_retried_with_another_seed_not_repeated(seed, feasible):
+    matrix, bounds = random_lp(seed, feasible)
+    expected = ScipySession(matrix).solve(bounds).status
+    session = HighsSession(matrix)  # fresh: its first run is cold
+    session._run = Recorder(session, 1)
+    out = session.solve(bounds)
+    assert out.status == expected
+    assert out.retries == ("reseeded",) and session._run.seeds == [0, RETRY_SEED]
+    # warm now: an undecided run is retried cold with the default seed, and the seed was restored
+    session._run = Recorder(session, 1)
+    out = session.solve(bounds)
+    assert out.status == expected
+    assert out.retries == ("cold",) and session._run.seeds == [0, 0]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_condensed_and_sparse_verdicts_agree_at_n50(seed):
+    """Independent matrices for the same LP (states eliminated vs kept): the same verdict on every candidate."""
+    condensed, path = maze_instance(50, seed=seed, formulation="condensed")
+    sparse, _ = maze_instance(50, seed=seed, formulation="sparse")
+    verdicts = []
+    for K, per in ((6, 2), (6, 6), (12, 3), (12, 6)):
+        cells = spread(path, K, per)
+        a, b = check(condensed, cells), check(sparse, cells)
+        assert a.feasible == b.feasible, (cells, a.feasible, b.feasible)
+        if a.feasible:
+            assert a.residual < 1e-6 and b.residual < 1e-6
+            assert a.clearance >= condensed.margin * 0.9 and b.clearance >= sparse.margin * 0.9
+        verdicts.append(a.feasible)
+    assert True in verdicts and False in verdicts
