@@ -166,9 +166,9 @@ def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -
     def system(gs) -> System:
         return System(frozenset(gs), use_x0=not shiftable, closure=closure, tightened=not shiftable)
 
-    groups = _shrink_to_ray(solver, system, groups, method, solved)
+    groups, necessary = _trim_ends(solver, system, groups, method, top=shiftable or closure, closure=closure)
     for g in sorted(groups):
-        if g not in groups:
+        if g not in groups or g in necessary:
             continue
         trial = groups - {g}
         solved = solver.solve(system(trial), purpose=method, want_ray=True)
@@ -178,6 +178,10 @@ def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -
     if closure:
         return Lemma(lits, loop=loop, bound=K, shiftable=shiftable, method=method)
     return Lemma(lits, shiftable=shiftable, method=method)
+
+
+#: The dilation budget, relative to the LPs spent on the candidate's cores.
+DILATION_BUDGET = 1.0
 
 
 def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple[Lemma, ...]:
@@ -197,7 +201,7 @@ def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple
     lemmas = [core_lemma(solver, method)]
     if lemmas[0].shiftable:
         lemmas.append(core_lemma(solver, method, keep_x0=True))
-    budget = problem.stats.calls - calls0
+    budget = int(DILATION_BUDGET * (problem.stats.calls - calls0))
     for core in tuple(lemmas):
         before = problem.stats.calls
         lemmas.extend(generalize(problem, core, solver, budget=budget))
@@ -222,6 +226,42 @@ def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str
         return everything, False, None
     k = earliest_infeasible_prefix(solver, purpose=method)
     return frozenset(range(k + 2)), False, None
+
+
+def _trim_ends(solver: Solver, system, groups: frozenset, purpose: str, *, top: bool, closure: bool) -> tuple[frozenset, frozenset]:
+    """``(groups', ends)``: ``groups`` cut to its shortest infeasible run ``g[i:j]`` of the sorted steps, by bisection.
+
+    "``g[i:]`` is infeasible" is monotone in i (a subset of a feasible system
+    is feasible), so the largest such i is found with ~log2 |g| LPs; then, if
+    ``top``, the smallest j with ``g[i:j]`` infeasible.  (Without ``top`` — a
+    core from x0's earliest infeasible prefix — the last step is already
+    needed.)  Both ends of the run are necessary: ``ends``, which the deletion
+    filter need not test again.  With the closure even no cell group at all
+    may be infeasible (x0 cannot return to the loop state): then the run is
+    empty.
+    """
+    g = sorted(groups)
+
+    def infeasible(sub) -> bool:
+        return not solver.feasible(system(frozenset(sub)), purpose=purpose)
+
+    if not g or (closure and infeasible(())):
+        return frozenset(), frozenset()
+
+    lo, hi = 0, len(g)  # g[lo:] infeasible; g[hi:] (empty) feasible
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if infeasible(g[mid:]) else (lo, mid)
+    i = lo
+    j = len(g)
+    if top:
+        lo, hi = i, len(g)  # g[i:lo] feasible (empty), g[i:hi] infeasible
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (lo, mid) if infeasible(g[i:mid]) else (mid, hi)
+        j = hi
+    run = frozenset(g[i:j])
+    return run, frozenset({g[i], g[j - 1]})
 
 
 def _shrink_to_ray(solver: Solver, system, groups: frozenset, purpose: str, solved=None) -> frozenset:
