@@ -44,6 +44,8 @@ from ltlplan.continuous.lp import Solver, System
 from ltlplan.continuous.problem import ContinuousProblem
 
 UNREACHABLE = np.iinfo(np.int64).max // 4
+#: Steps a new witness candidate extends past its last literal.
+WITNESS_SLACK = 3
 
 
 def _hops_from(problem: ContinuousProblem, source: int) -> tuple[np.ndarray, np.ndarray]:
@@ -140,7 +142,10 @@ class _Witnesses:
         for solver, offset in self.solvers:
             if lits[-1][0] + offset <= solver.K and all(solver.cells[t + offset] == a for t, a in lits):
                 return solver, self._system(lits, offset)
-        cells = witness_cells(self.problem, lits, None if self.shiftable else self.start_cell, length=self.bound + 1)
+        # A few steps past the last literal serve the variants that move it later; more would
+        # only enlarge every LP solved on this witness (its columns stay in the model).
+        length = min(self.bound, lits[-1][0] + WITNESS_SLACK) + 1
+        cells = witness_cells(self.problem, lits, None if self.shiftable else self.start_cell, length=length)
         if cells is None:
             return None
         solver = Solver(self.problem, cells)
