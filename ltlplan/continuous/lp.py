@@ -29,11 +29,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.backends import SESSIONS, Outcome, TimeLimitReached, time_left
+from ltlplan.continuous.backends import FEASIBLE, SESSIONS, Outcome, TimeLimitReached, time_left
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.errors import LtlplanError
 
 DYN, CELL, SEG, CLOSE, BOUND = 0, 1, 2, 3, 4
+#: Fallbacks after which an "infeasible" verdict on a free-start subsystem is still
+#: believed: a second run of the same dual simplex, cold or reseeded.
+TRUSTED_RETRIES = frozenset({"cold", "reseeded"})
 #: column kinds
 XCOL, UCOL = 0, 1
 
@@ -260,6 +263,13 @@ class Solver:
         self.problem.stats.record(purpose, out.seconds)
         for retry in out.retries:
             self.problem.stats.count(f"retry_{retry}")
+        if not out.feasible and not system.use_x0 and not set(out.retries) <= TRUSTED_RETRIES:
+            # A free-start subsystem (no x0, no state bounds on hidden states) can be
+            # ill-conditioned beyond repair (observability matrices with condition numbers
+            # of 1e34+ at n = 50), and the fallbacks' "infeasible" there was measured wrong
+            # against a reseeded dual simplex. No lemma may rest on it: count it feasible.
+            self.problem.stats.count("free_start_untrusted")
+            out = Outcome(FEASIBLE, None, None, out.seconds, out.retries)
         self._memo[system] = out.feasible
         return out, lp
 
