@@ -56,7 +56,10 @@ def test_q_is_inside_the_union_and_reaches_across(pair, seed):
     ci, cj = cell_from_polygon(0, pi), cell_from_polygon(1, pj)
     tr = transition_rows(ci, cj)
     assert tr.shared is not None
-    union = pi.union(pj)
+    # Buffer before the union: GEOS's union of two polygons sharing an edge with a vertex on it at
+    # 1e-17 from the line can drop one polygon (seen: area 3.0 for 3.0 + 2.5); overlapping
+    # buffered polygons are a robust input.
+    union = pi.buffer(1e-7).union(pj.buffer(1e-7))
     # the midpoint of the shared edge is in Q (Q reaches across the shared facet)
     assert np.all(tr.A @ mid <= tr.b + 1e-7)
     rng = np.random.default_rng(seed)
@@ -65,9 +68,9 @@ def test_q_is_inside_the_union_and_reaches_across(pair, seed):
     P = rng.uniform(lo, hi, size=(4000, 2))
     inside = P[np.all(P @ tr.A.T <= tr.b + 1e-12, axis=1)]
     for p in inside[:300]:
-        assert union.buffer(1e-7).contains(Point(p))
+        assert union.contains(Point(p))
     for p, q in zip(inside[:60], inside[60:120]):
-        assert union.buffer(1e-7).covers(LineString([p, q]))
+        assert union.covers(LineString([p, q]))
 
 
 def test_l_corner_rows():
