@@ -28,6 +28,10 @@ import scipy.sparse as sp
 from ltlplan.errors import SolverError
 
 FEASIBLE, INFEASIBLE = "feasible", "infeasible"
+#: Simplex iterations allowed (per row and column) in a solve without fallbacks.
+ITERATION_CAP = 8
+#: Only with ``fallbacks=False``: the solver gave no verdict.
+UNDECIDED = "undecided"
 #: The clock deadlines are read on (a module attribute so that tests can move time).
 clock = time.perf_counter
 #: HiGHS ``simplex_strategy`` values.
@@ -115,7 +119,15 @@ class HighsSession:
         self._limit = float("inf")  # the time_limit option as last set
         self._has_basis = False  # whether the next run starts from the basis of an earlier one
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None,
+              fallbacks: bool = True) -> Outcome:
+        """Solve under ``bounds`` (and ``cost``); ``fallbacks=False`` stops after the dual simplex's restart.
+
+        Without fallbacks one run, capped at :data:`ITERATION_CAP` (rows +
+        columns) iterations, decides or the answer is :data:`UNDECIDED` — no
+        restart, primal simplex or interior point (for callers that would not
+        believe their verdicts anyway).
+        """
         hs, h = self._hs, self.h
         inf = hs.kHighsInf
         time_left(deadline)  # nothing is sent to HiGHS once the time is up
@@ -134,7 +146,13 @@ class HighsSession:
         decided = (S.kOptimal, S.kInfeasible, S.kUnboundedOrInfeasible)
         retries = []
         warm = self._has_basis
-        status = self._limited_run(deadline)
+        if fallbacks:
+            status = self._limited_run(deadline)
+        else:
+            status = self._capped_run(deadline)
+            if status not in decided:
+                h.clearSolver()  # the basis it stopped on is no start for the next solve
+                return Outcome(UNDECIDED, None, None, time.perf_counter() - t0, ("capped",))
         if status not in decided:
             h.clearSolver()  # a cold restart settles most numerical troubles
             if warm:
@@ -150,6 +168,8 @@ class HighsSession:
                     status = self._limited_run(deadline)
                 finally:
                     h.setOptionValue("random_seed", 0)
+        if status not in decided and not fallbacks:
+            return Outcome(UNDECIDED, None, None, time.perf_counter() - t0, tuple(retries))
         if status not in decided:
             # Measured on LPs where the dual simplex ends "Unknown" even cold, with or without
             # presolve (random systems, n = 10 and 20): the primal simplex decides them.
@@ -183,6 +203,22 @@ class HighsSession:
                 ray = np.asarray(values, float) if has else None
             return Outcome(INFEASIBLE, None, ray, seconds, tuple(retries))
         raise SolverError(f"HiGHS could not decide the LP: {h.modelStatusToString(status)}")
+
+    def _capped_run(self, deadline: float | None):
+        """One run stopped after :data:`ITERATION_CAP` times (rows + columns) simplex iterations.
+
+        For solves whose fallback verdicts would not be believed: measured on
+        random n = 50 mazes, decided free-start solves took a median of 6 and
+        at most ~2000 iterations (about 4 (rows + columns)), while the ones the
+        dual simplex could not decide ran 0.1–4 s each and were most of the
+        planner's time.
+        """
+        h = self.h
+        h.setOptionValue("simplex_iteration_limit", int(ITERATION_CAP * (len(self._rows) + len(self._cols))))
+        try:
+            return self._limited_run(deadline)
+        finally:
+            h.setOptionValue("simplex_iteration_limit", 2**31 - 1)
 
     def _limited_run(self, deadline: float | None):
         """One run with the time left until ``deadline``; :class:`TimeLimitReached` if HiGHS stops on it.
@@ -220,7 +256,7 @@ class ScipySession:
     def __init__(self, matrix: sp.csc_matrix, **_) -> None:
         self.csr = matrix.tocsr()
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None, fallbacks: bool = True) -> Outcome:
         from scipy.optimize import linprog
 
         row_lo, row_hi, col_lo, col_hi = bounds
@@ -255,7 +291,7 @@ class ClarabelSession:
     def __init__(self, matrix: sp.csc_matrix, **_) -> None:
         self.csr = matrix.tocsr()
 
-    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None) -> Outcome:
+    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None, fallbacks: bool = True) -> Outcome:
         import clarabel
 
         row_lo, row_hi, col_lo, col_hi = bounds

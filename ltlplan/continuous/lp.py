@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.backends import FEASIBLE, SESSIONS, Outcome, TimeLimitReached, time_left
+from ltlplan.continuous.backends import FEASIBLE, SESSIONS, UNDECIDED, Outcome, TimeLimitReached, time_left
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.errors import LtlplanError
 
@@ -256,14 +256,16 @@ class Solver:
             time_left(deadline)  # before assembling: a new matrix can cost more than the solve
             lp = self.lp_for(system.window(self.K, self.loop)[0])
             bounds = system_bounds(lp, self.problem, system)
-            out = self._session(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray, deadline=deadline)
+            # Free-start verdicts from the fallbacks are not believed (below): do not pay for them.
+            out = self._session(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray,
+                                          deadline=deadline, fallbacks=system.use_x0)
         except TimeLimitReached:
             self.problem.stats.count("time_limit_reached")
             raise
         self.problem.stats.record(purpose, out.seconds)
         for retry in out.retries:
             self.problem.stats.count(f"retry_{retry}")
-        if not out.feasible and not system.use_x0 and not set(out.retries) <= TRUSTED_RETRIES:
+        if out.status == UNDECIDED or (not out.feasible and not system.use_x0 and not set(out.retries) <= TRUSTED_RETRIES):
             # A free-start subsystem (no x0, no state bounds on hidden states) can be
             # ill-conditioned beyond repair (observability matrices with condition numbers
             # of 1e34+ at n = 50), and the fallbacks' "infeasible" there was measured wrong
