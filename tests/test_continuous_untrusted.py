@@ -31,3 +31,19 @@ def test_fallback_infeasibility_of_a_free_start_is_not_believed(monkeypatch):
     lemmas = explain(problem, cells, method="dilate")
     assert lemmas and not any(lemma.shiftable for lemma in lemmas)
     assert problem.stats.events.get("free_start_untrusted", 0) >= 1
+
+
+def test_a_capped_free_start_solve_is_undecided_and_believed_feasible(monkeypatch):
+    import highspy
+
+    cells = (0, 0, 0, 0, 1, 2)
+
+    def capped(self, deadline):
+        self.h.run()  # run it, but report that the iteration cap stopped it
+        return highspy.HighsModelStatus.kIterationLimit
+
+    monkeypatch.setattr(backends.HighsSession, "_capped_run", capped)
+    problem, _ = make_problem("corridor", 2, 1.0, 2.0, (0.5, 0.5), (0, 0), 1.0, False, "sparse")
+    lemmas = explain(problem, cells, method="dilate")
+    assert lemmas and not any(lemma.shiftable for lemma in lemmas)
+    assert problem.stats.events.get("free_start_untrusted", 0) >= 1
