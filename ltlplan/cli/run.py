@@ -37,7 +37,7 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--world", required=True, metavar="W", help="a world file (JSON)")
     p.add_argument("--out", metavar="PLAN", help="write the plan file (JSON) here")
     p.add_argument("--plot", metavar="PNG", help="draw the plan into this picture")
-    p.add_argument("--max-horizon", type=_positive_int, metavar="N", help="largest bound K to try (default: derived from the cell graph and the spec)")
+    p.add_argument("--max-horizon", type=_positive_int, metavar="N", help="largest bound K to try (default: no limit but --timeout)")
     p.add_argument("--timeout", type=_positive_float, default=60.0, metavar="S", help="time limit in seconds (default 60)")
     p.add_argument("--explain", choices=EXPLAIN_METHODS, default=DEFAULT_EXPLAIN, help=f"counterexample clauses (default {DEFAULT_EXPLAIN})")
     p.add_argument("--samples-only", action="store_true", help="constrain samples only (the seed's semantics); default: segments are collision-free too")

@@ -4,7 +4,7 @@
 
     G := ABSTRACT(world)                              # convex cells, adjacency
     if no run of G satisfies φ: return unsat          # exact: product with a Büchi automaton
-    for K = 0, 1, 2, ..., max_horizon:                # within the time limit
+    for K = 0, 1, 2, ... (up to max_horizon if given): # within the time limit
         while (ρ := DIS-PLAN(G, φ, K)) exists:         # a SAT model: cells c_0..c_K (+ loop)
             if CON-PLAN.check(ρ) is feasible:          # an LP over states and inputs
                 plan := the trajectory; if verify(plan): return sat
@@ -20,6 +20,7 @@ and theory lemmas carry over from bound to bound.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -82,6 +83,11 @@ def plan(
     any length) or ``"unknown"`` (the horizon or time limit ran out).  An
     impossible mission is an answer, not an exception; only bad input raises.
 
+    ``max_horizon`` limits the bound K; by default only ``timeout`` (seconds,
+    wall clock) ends the search — dynamics may need many samples per cell, and
+    a bound limit derived from the graph was measured too small (a slow random
+    system on the 4-passage maze needs K > 62).  With ``timeout=math.inf``
+    give a ``max_horizon``, or a mission the dynamics cannot fly runs forever.
     ``graph`` may pass a precomputed abstraction of ``world``; ``progress`` is
     called with a small status dict at each new bound.
     """
@@ -125,8 +131,6 @@ def plan(
     stats.time_automaton_s = time.perf_counter() - t
     if witness is None:
         return answer(UNSAT, 0)
-    if max_horizon is None:
-        max_horizon = default_max_horizon(len(cells), formula, witness)
 
     n = np.asarray(robot.A).shape[0]
     problem = ContinuousProblem.build(robot, graph, samples_only=samples_only, formulation=formulation_for(n))
@@ -142,7 +146,7 @@ def plan(
         with Encoder(adjacency, labels, initial, formula) as enc:
             if seed is not None and hasattr(enc, "randomize"):
                 enc.randomize(seed)
-            for K in range(0, max_horizon + 1):
+            for K in range(0, max_horizon + 1) if max_horizon is not None else itertools.count():
                 if progress is not None:
                     progress({"bound": K, "elapsed_s": time.perf_counter() - start, **stats.as_dict()})
                 for lits in shiftable:  # the shifts of old lemmas that fit in the new last step
@@ -265,15 +269,3 @@ def _initial_cells(world, graph) -> list[int]:
             path="robot.x0",
         )
     return good
-
-
-def default_max_horizon(num_cells: int, formula: Formula, witness) -> int:
-    """The default bound limit: generous relative to the graph and the formula.
-
-    ``witness`` is the product check's lasso: its bound is an upper bound on the
-    shortest discrete witness.  Dynamics usually need several samples per cell,
-    so allow ``4 (N + |φ|)`` steps beyond it, and at least 60.
-    """
-    from ltlplan.spec import size
-
-    return max(60, witness.bound + 4 * (num_cells + size(formula)))
