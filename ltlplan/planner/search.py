@@ -140,6 +140,7 @@ def plan(
         raise SpecError(f"{spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
     Encoder = ReachEncoder if reach is not None else BmcEncoder
     shiftable: list[tuple[tuple[int, int], ...]] = []
+    loop_lemmas: list = []  # shift-invariant closure lemmas: each holds again at every later bound, shifted
 
     K = 0
     try:
@@ -154,6 +155,13 @@ def plan(
                     if lemma_clause is not None:
                         enc.add_clause(lemma_clause)
                         stats.clauses_learned += 1
+                for lemma in loop_lemmas:  # bound K' with loop l' at K - K' + l', cells shifted alike
+                    shift = K - lemma.bound
+                    lemma_clause = _shift_clause(enc, lemma.literals, shift) if lemma.literals else []
+                    if lemma_clause is not None and lemma.loop + shift >= 0:
+                        enc.add_clause(lemma_clause + [-enc.loop_lit(K, lemma.loop + shift)], bound=K)
+                        stats.clauses_learned += 1
+                        stats.extra["closure_lemmas_shifted"] = stats.extra.get("closure_lemmas_shifted", 0) + 1
                 while True:
                     if time.perf_counter() > deadline:
                         return answer(UNKNOWN, K)
@@ -187,21 +195,30 @@ def plan(
                     stats.lp_calls += getattr(lemmas, "lp_calls", 0)
                     stats.time_lp_s += time.perf_counter() - t
                     for lemma in lemmas:
-                        stats.clauses_learned += _learn(enc, lemma, K, shiftable)
+                        stats.clauses_learned += _learn(enc, lemma, K, shiftable, loop_lemmas)
     except (TimeLimitReached, TimeoutError) as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
         stats.extra["stopped_in"] = "lp" if isinstance(exc, TimeLimitReached) else "sat"
         return answer(UNKNOWN, K)
     return answer(UNKNOWN, max_horizon)
 
 
-def _learn(enc, lemma, K: int, shiftable: list) -> int:
-    """Add the clauses of one lemma; return how many."""
+def _learn(enc, lemma, K: int, shiftable: list, loop_lemmas: list) -> int:
+    """Add the clauses of one lemma; return how many.
+
+    A shift-invariant lemma goes in at every shift that fits the bound and is
+    kept in ``shiftable`` for the later bounds; a closure lemma holds at its
+    bound and loop only — and, when shift-invariant (no x0: the window starts
+    at the loop or a later step), at every later bound with loop and steps
+    shifted alike, so it is kept in ``loop_lemmas`` (``Lemma.shifts``).
+    """
     lits = tuple(lemma.literals)
     if lemma.loop is not None or lemma.bound is not None:
         clause = [-enc.cell_lit(t, c) for t, c in lits]
         if lemma.loop is not None:
             clause.append(-enc.loop_lit(K, lemma.loop))
         enc.add_clause(clause, bound=K)
+        if lemma.shiftable and lemma.loop is not None:
+            loop_lemmas.append(lemma)
         return 1
     if not lemma.shiftable:
         enc.add_clause([-enc.cell_lit(t, c) for t, c in lits])
