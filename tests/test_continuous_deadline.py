@@ -249,3 +249,21 @@ def test_clarabel_stopping_on_its_time_limit_is_not_infeasible(monkeypatch):
     with pytest.raises(TimeLimitReached):
         session.solve(system_bounds(solver.lp, problem, system), deadline=time.perf_counter() + 50.0)
     assert 0 < seen["time_limit"] <= 50.0
+
+
+def test_the_seeds_slack_lp_honours_the_deadline():
+    # prefix-seed solves Problem 5.4 with scipy's linprog: a passed deadline stops it too.
+    import time as _time
+
+    import pytest as _pytest
+
+    from ltlplan.continuous import TimeLimitReached as _Limit
+    from ltlplan.continuous.seed import seed_prefix
+    from test_continuous_lemmas import make_problem
+
+    problem, _ = make_problem("corridor", 2, 1.0, 1.0, (0.5, 0.5), (0, 0), None, False)
+    cells = (0, 0, 1, 1, 2)
+    assert seed_prefix(problem, cells).k is not None  # without a deadline it answers
+    problem.set_deadline(_time.perf_counter() - 1.0)
+    with _pytest.raises(_Limit):
+        seed_prefix(problem, cells)

@@ -64,6 +64,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
+from ltlplan.continuous.backends import TimeLimitReached, time_left
 from ltlplan.continuous.dynamics import reachable_box
 from ltlplan.continuous.lemma import Lemma
 from ltlplan.continuous.lp import Solver
@@ -354,11 +355,15 @@ def seed_prefix(
     cost = np.zeros(ncol)
     cost[nx + nu + nv :] = 1.0
     t0 = time.perf_counter()
+    # The planner's deadline (ContinuousProblem.set_deadline) bounds this LP too.
+    limit = min(time_limit, time_left(problem.deadline))
     res = linprog(
         cost, A_ub=ub.matrix(ncol), b_ub=ub.rhs(), A_eq=eq.matrix(ncol), b_eq=eq.rhs(), bounds=bounds,
-        method="highs", options={"time_limit": time_limit},
+        method="highs", options={"time_limit": limit},
     )
     problem.stats.record("prefix-seed", time.perf_counter() - t0)
+    if res.status == 1 and limit < time_limit:  # stopped by the planner's deadline: no verdict
+        raise TimeLimitReached("the seed's slack LP was stopped at the time limit")
     if res.status != 0:
         return SeedPrefix(None, None, res.message, s_bar, epsilon)
     x = res.x
