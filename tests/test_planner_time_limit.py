@@ -96,3 +96,24 @@ def test_shift_invariant_closure_lemmas_are_reused_at_later_bounds():
     assert plan.status == "sat" and plan.loop is not None
     assert plan.stats.get("closure_lemmas_shifted", 0) > 0
     assert ltlplan.verify_plan(plan, world, ltlplan.parse("G F a & G F b")).ok
+
+
+def test_a_deadline_works_with_every_sat_back_end():
+    # CaDiCaL in pysat has no interrupt: a deadline must still give the same answers there.
+    import time
+
+    import pytest
+
+    from ltlplan.discrete import BmcEncoder
+    from ltlplan.spec import parse
+
+    f = parse("GF a & GF b & G !c")
+    adjacency, labels = [(1,), (0, 2), (1,)], [frozenset({"a"}), frozenset({"b"}), frozenset({"c"})]
+    for name in ("glucose4", "cadical153", "minisat22"):
+        with BmcEncoder(adjacency, labels, [0], f, solver=name) as enc:
+            for K in range(5):
+                with_deadline = enc.solve(K, deadline=time.perf_counter() + 30)
+                assert (with_deadline is None) == (enc.solve(K) is None), (name, K)
+        with BmcEncoder(adjacency, labels, [0], f, solver=name) as enc:
+            with pytest.raises(TimeoutError):
+                enc.solve(4, deadline=time.perf_counter() - 1)

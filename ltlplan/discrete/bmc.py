@@ -403,16 +403,24 @@ class PathEncoder:
         left = deadline - time.perf_counter()
         if left <= 0:
             raise TimeoutError("the time limit was reached before the SAT call")
-        timer = threading.Timer(left, self._solver.interrupt)
+        timer = threading.Timer(left, self._interrupt)
         timer.start()
         try:
             ok = self._solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
+        except NotImplementedError:  # a back end without limited solving: the deadline is checked between calls
+            ok = self._solver.solve(assumptions=assumptions)
         finally:
             timer.cancel()
         if ok is None:
             self._solver.clear_interrupt()
             raise TimeoutError("the SAT call was interrupted at the time limit")
         return ok
+
+    def _interrupt(self) -> None:
+        try:
+            self._solver.interrupt()
+        except NotImplementedError:  # e.g. CaDiCaL in pysat: the call runs to its end
+            pass
 
     def randomize(self, seed: int) -> None:
         """Give every cell variable (present and future) a random preferred polarity."""
