@@ -614,23 +614,31 @@ def write_figures(results: dict, directory) -> list[str]:
         fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=100)
         for k in sorted({k for k, _ in groups}):
             ns = sorted(n for kk, n in groups if kk == k)
-            med, lo, hi, xs = [], [], [], []
+            med, lo, hi, xs, failed = [], [], [], [], []
             for n in ns:
-                t = [r["time_total_s"] for r in _ok(groups[(k, n)])]
+                # as in the table: a run that did not end sat counts at its time limit
+                t = [x for x in _time_all(groups[(k, n)]) if x is not None]
                 if t:
                     xs.append(n)
                     m = statistics.median(t)
                     med.append(m)
                     lo.append(m - min(t))
                     hi.append(max(t) - m)
+                    failed.append(len(_ok(groups[(k, n)])) < len(groups[(k, n)]))
             if xs:
-                ax.errorbar(xs, med, yerr=[lo, hi], marker="o", capsize=3, label=f"{k} passage{'s' if k > 1 else ''}")
+                line = ax.errorbar(xs, med, yerr=[lo, hi], marker="o", capsize=3, label=f"{k} passage{'s' if k > 1 else ''}")
+                bad = [(x, m) for x, m, f in zip(xs, med, failed) if f]
+                if bad:  # hollow markers: some run hit its limit (the median is then a lower bound)
+                    ax.plot(*zip(*bad), marker="o", markersize=11, markerfacecolor="none",
+                            markeredgecolor=line[0].get_color(), linestyle="none")
         for k, t in SEED_FIG4_N50.items():
             ax.plot([50], [t], marker="x", color="k", linestyle="none")
             ax.annotate(f"seed, {k} p.", (50, t), textcoords="offset points", xytext=(5, 0), fontsize=8)
         ax.set_yscale("log")
         ax.set_xlabel("number of states n")
         ax.set_ylabel("end-to-end time [s] (median, min–max)")
+        ax.plot([], [], marker="o", markersize=11, markerfacecolor="none", markeredgecolor="gray", linestyle="none",
+                label="some runs at the time limit")
         ax.set_title("Time against the state dimension (cf. the seed's Fig. 4)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
