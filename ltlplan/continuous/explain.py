@@ -161,7 +161,7 @@ def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -
     everything = frozenset(range(K + 1))
     # the closure is needed iff the path without it is feasible
     closure = loop is not None and solver.feasible(System(everything, use_x0=True), purpose=method)
-    groups, shiftable, solved = _start_set(solver, everything, closure, method, keep_x0=keep_x0)
+    groups, shiftable = _start_set(solver, everything, closure, method, keep_x0=keep_x0)
 
     def system(gs) -> System:
         return System(frozenset(gs), use_x0=not shiftable, closure=closure, tightened=not shiftable)
@@ -210,22 +210,20 @@ def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple
 
 
 def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str, *, keep_x0: bool = False):
-    """``(groups, shiftable, solved)``: an infeasible start set for the deletion filter.
+    """``(groups, shiftable)``: an infeasible start set for the trimming and the deletion filter.
 
-    ``shiftable`` says whether it is infeasible without ``x0`` (free window start,
-    untightened rows); ``solved`` is the ``(outcome, matrix)`` of its system when
-    already solved with a ray (the free probe asks for one, so the first ray
-    shrink does not solve it again), else None.
+    ``shiftable`` says whether it is infeasible without ``x0`` (free window
+    start, untightened rows).  The free probe needs no ray: the bisection of
+    :func:`_trim_ends` starts from its memoised verdict.
     """
     if not (keep_x0 and not closure):
         free = System(everything, use_x0=False, closure=closure, tightened=False)
-        solved = solver.solve(free, purpose=method, want_ray=True)
-        if not solved[0].feasible:
-            return everything, True, solved
+        if not solver.feasible(free, purpose=method):
+            return everything, True
     if closure:
-        return everything, False, None
+        return everything, False
     k = earliest_infeasible_prefix(solver, purpose=method)
-    return frozenset(range(k + 2)), False, None
+    return frozenset(range(k + 2)), False
 
 
 def _trim_ends(solver: Solver, system, groups: frozenset, purpose: str, *, top: bool, closure: bool) -> tuple[frozenset, frozenset]:
@@ -264,12 +262,12 @@ def _trim_ends(solver: Solver, system, groups: frozenset, purpose: str, *, top: 
     return run, frozenset({g[i], g[j - 1]})
 
 
-def _shrink_to_ray(solver: Solver, system, groups: frozenset, purpose: str, solved=None) -> frozenset:
+def _shrink_to_ray(solver: Solver, system, groups: frozenset, purpose: str, solved) -> frozenset:
     """``groups`` (an infeasible set) cut down to its Farkas ray's support when that support is confirmed infeasible.
 
-    ``solved`` is the ``(outcome, lp)`` of ``system(groups)`` if already solved.
+    ``solved`` is the ``(outcome, lp)`` of ``system(groups)``, solved with its ray.
     """
-    out, lp = solved or solver.solve(system(groups), purpose=purpose, want_ray=True)
+    out, lp = solved
     while True:
         support = ray_support(lp, out.ray)
         if support is None or not support.groups < groups:
