@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -11,21 +10,14 @@ from ltlplan.continuous import check
 from ltlplan.continuous.backends import RETRY_SEED, HighsSession, ScipySession
 from ltlplan.continuous.bench import maze_instance, spread
 
+from test_continuous_fallback import random_lp as fallback_lp
+
 pytest.importorskip("highspy")
 
 
 def random_lp(seed: int, feasible: bool):
-    """``M x <= hi`` with box columns; a feasible point is planted, or two rows contradict."""
-    rng = np.random.default_rng(seed)
-    M = rng.normal(size=(14, 7))
-    x = rng.uniform(-1, 1, size=7)
-    hi = M @ x + rng.uniform(0.1, 1.0, size=14)
-    if not feasible:
-        M[1] = -M[0]
-        hi[1] = -hi[0] - 1.0
-    import scipy.sparse as sp
-
-    return sp.csc_matrix(M), (np.full(14, -np.inf), hi, np.full(7, -2.0), np.full(7, 2.0))
+    """The fallback tests' random LP, one size up (14 rows, 7 columns)."""
+    return fallback_lp(seed, feasible, rows=14, cols=7)
 
 
 class Recorder:
