@@ -150,18 +150,15 @@ def plan(
             for K in range(0, max_horizon + 1) if max_horizon is not None else itertools.count():
                 if progress is not None:
                     progress({"bound": K, "elapsed_s": time.perf_counter() - start, **stats.as_dict()})
-                for lits in shiftable:  # the shifts of old lemmas that fit in the new last step
-                    lemma_clause = _shift_clause(enc, lits, K - max(s for s, _ in lits))
-                    if lemma_clause is not None:
-                        enc.add_clause(lemma_clause)
-                        stats.clauses_learned += 1
+                # Old lemmas were learned at smaller bounds, so every shift below is >= 1.
+                for lits in shiftable:  # the shift of each old lemma whose last step is the new last step
+                    enc.add_clause(_shift_clause(enc, lits, K - max(t for t, _ in lits)))
+                    stats.clauses_learned += 1
                 for lemma in loop_lemmas:  # bound K' with loop l' at K - K' + l', cells shifted alike
                     shift = K - lemma.bound
-                    lemma_clause = _shift_clause(enc, lemma.literals, shift) if lemma.literals else []
-                    if lemma_clause is not None and lemma.loop + shift >= 0:
-                        enc.add_clause(lemma_clause + [-enc.loop_lit(K, lemma.loop + shift)], bound=K)
-                        stats.clauses_learned += 1
-                        stats.extra["closure_lemmas_shifted"] = stats.extra.get("closure_lemmas_shifted", 0) + 1
+                    enc.add_clause(_shift_clause(enc, lemma.literals, shift) + [-enc.loop_lit(K, lemma.loop + shift)], bound=K)
+                    stats.clauses_learned += 1
+                    stats.extra["closure_lemmas_shifted"] = stats.extra.get("closure_lemmas_shifted", 0) + 1
                 while True:
                     if time.perf_counter() > deadline:
                         return answer(UNKNOWN, K)
@@ -213,7 +210,7 @@ def _learn(enc, lemma, K: int, shiftable: list, loop_lemmas: list) -> int:
     """
     lits = tuple(lemma.literals)
     if lemma.loop is not None or lemma.bound is not None:
-        clause = [-enc.cell_lit(t, c) for t, c in lits]
+        clause = _shift_clause(enc, lits, 0)
         if lemma.loop is not None:
             clause.append(-enc.loop_lit(K, lemma.loop))
         enc.add_clause(clause, bound=K)
@@ -221,21 +218,17 @@ def _learn(enc, lemma, K: int, shiftable: list, loop_lemmas: list) -> int:
             loop_lemmas.append(lemma)
         return 1
     if not lemma.shiftable:
-        enc.add_clause([-enc.cell_lit(t, c) for t, c in lits])
+        enc.add_clause(_shift_clause(enc, lits, 0))
         return 1
     shiftable.append(lits)
-    lo, hi = min(t for t, _ in lits), max(t for t, _ in lits)
-    count = 0
-    for s in range(-lo, K - hi + 1):
-        clause = _shift_clause(enc, lits, s)
-        enc.add_clause(clause)
-        count += 1
-    return count
+    shifts = range(-min(t for t, _ in lits), K - max(t for t, _ in lits) + 1)
+    for s in shifts:
+        enc.add_clause(_shift_clause(enc, lits, s))
+    return len(shifts)
 
 
-def _shift_clause(enc, lits, s: int):
-    if min(t for t, _ in lits) + s < 0:
-        return None
+def _shift_clause(enc, lits, s: int) -> list[int]:
+    """The clause "not all of ``lits`` shifted by ``s``" (every step ``t + s`` is >= 0 at the callers)."""
     return [-enc.cell_lit(t + s, c) for t, c in lits]
 
 
