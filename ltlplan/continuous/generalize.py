@@ -38,51 +38,39 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import shortest_path
 
 from ltlplan.continuous.lemma import Lemma
 from ltlplan.continuous.lp import Solver, System
 from ltlplan.continuous.problem import ContinuousProblem
 
-UNREACHABLE = np.iinfo(np.int64).max // 4
 #: Steps a new witness candidate extends past its last literal.
 WITNESS_SLACK = 3
 
 
 def _hops_from(problem: ContinuousProblem, source: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(dist, pred)``: breadth-first hop distances from ``source`` in the cell graph, and predecessors (cached)."""
+    """``(dist, pred)``: hop distances from ``source`` in the cell graph (inf if unreachable) and predecessors (cached)."""
     cache = problem._cache.setdefault("hops", {})
-    hit = cache.get(source)
-    if hit is not None:
-        return hit
-    neighbours = problem._cache.get("neighbours")
-    if neighbours is None:
-        neighbours = [[] for _ in range(problem.num_cells)]
-        for i, j in problem.transitions:
-            neighbours[i].append(j)
-            neighbours[j].append(i)
-        problem._cache["neighbours"] = neighbours
-    dist = np.full(problem.num_cells, UNREACHABLE, dtype=np.int64)
-    pred = np.full(problem.num_cells, -1, dtype=np.int64)
-    dist[source] = 0
-    queue = deque([source])
-    while queue:
-        i = queue.popleft()
-        for j in neighbours[i]:
-            if dist[j] == UNREACHABLE:
-                dist[j], pred[j] = dist[i] + 1, i
-                queue.append(j)
-    cache[source] = (dist, pred)
-    return dist, pred
+    if source not in cache:
+        graph = problem._cache.get("cell_graph")
+        if graph is None:
+            edges = np.array(list(problem.transitions), dtype=np.int64).reshape(-1, 2)
+            N = problem.num_cells
+            graph = sp.csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(N, N))
+            problem._cache["cell_graph"] = graph
+        cache[source] = shortest_path(graph, directed=False, unweighted=True, indices=source, return_predecessors=True)
+    return cache[source]
 
 
 def _path(problem: ContinuousProblem, a: int, b: int) -> list[int] | None:
     """A shortest path of cells from ``a`` to ``b`` (both included), or None if there is none."""
     dist, pred = _hops_from(problem, b)
-    if dist[a] == UNREACHABLE:
+    if not np.isfinite(dist[a]):
         return None
     path = [a]
     while path[-1] != b:
-        path.append(int(pred[path[-1]]))  # the BFS from b: each predecessor is one hop closer to b
+        path.append(int(pred[path[-1]]))  # the search from b: each predecessor is one hop closer to b
     return path
 
 
