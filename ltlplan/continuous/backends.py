@@ -121,7 +121,7 @@ class HighsSession:
 
     def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None,
               fallbacks: bool = True) -> Outcome:
-        """Solve under ``bounds`` (and ``cost``); ``fallbacks=False`` stops after the dual simplex's restart.
+        """Solve under ``bounds`` (and ``cost``); ``fallbacks=False``: one capped run, nothing after it.
 
         Without fallbacks one run, capped at :data:`ITERATION_CAP` (rows +
         columns) iterations, decides or the answer is :data:`UNDECIDED` — no
@@ -152,6 +152,7 @@ class HighsSession:
             status = self._capped_run(deadline)
             if status not in decided:
                 h.clearSolver()  # the basis it stopped on is no start for the next solve
+                self._has_basis = False  # so the next solve, cold, is not "restarted" cold again
                 return Outcome(UNDECIDED, None, None, time.perf_counter() - t0, ("capped",))
         if status not in decided:
             h.clearSolver()  # a cold restart settles most numerical troubles
