@@ -71,7 +71,6 @@ Simplifications (each keeps the language):
 from __future__ import annotations
 
 import time
-
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Collection, Iterator
