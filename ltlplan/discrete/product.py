@@ -35,7 +35,6 @@ bound is an upper bound on the shortest satisfying lasso, not a lower bound.
 from __future__ import annotations
 
 import time
-
 from dataclasses import dataclass
 from typing import Collection, Sequence
 
