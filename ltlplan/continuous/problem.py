@@ -111,8 +111,9 @@ class ContinuousProblem:
 
     The problem is immutable except for two run-time parts that never change
     an LP's meaning: ``stats`` (counts of LP solves) and a private cache
-    (row blocks shared by candidates, the last candidate's solver, and the
-    deadline of :meth:`set_deadline`).
+    (row blocks shared by candidates, the last candidate's solver, the cell
+    graph and its hop distances for :mod:`~ltlplan.continuous.generalize`,
+    and the deadline of :meth:`set_deadline`).
     """
 
     dynamics: Dynamics
