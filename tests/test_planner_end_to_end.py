@@ -219,3 +219,19 @@ def test_plan_json_round_trip(tmp_path):
     assert again.horizon == result.horizon and again.cells == result.cells
     assert np.array_equal(again.states, result.states)
     assert verify_plan(again, world, formula).ok
+
+
+def test_shift_invariant_closure_lemmas_are_reused_at_later_bounds():
+    # A patrol around a wall: lassos whose closure x_K = x_l is infeasible from any start
+    # state come back at every bound with the loop shifted; the planner re-adds them.
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "obstacles": [{"name": "wall", "box": [[4, 6], [0, 7]]}],
+        "regions": {"a": {"box": [[0, 2], [0, 2]]}, "b": {"box": [[8, 10], [0, 2]]}},
+        "robot": {"model": "double_integrator", "dt": 1.0, "u_max": 1.0, "x0": [1, 1, 0, 0]},
+    })
+    result = plan(world, "G F a & G F b", timeout=120)
+    assert result.status == SAT and result.loop is not None
+    assert result.stats.get("closure_lemmas_shifted", 0) > 0
+    assert verify_plan(result, world, parse("G F a & G F b")).ok
+

@@ -83,21 +83,6 @@ def test_a_stopped_automaton_stage_is_unknown(monkeypatch):
     assert plan.status == "unknown" and plan.stats["stopped_in"] == "automaton"
 
 
-def test_shift_invariant_closure_lemmas_are_reused_at_later_bounds():
-    # A patrol around a wall: lassos whose closure x_K = x_l is infeasible from any start
-    # state come back at every bound with the loop shifted; the planner re-adds them.
-    world = World.from_dict({
-        "workspace": {"box": [[0, 10], [0, 10]]},
-        "obstacles": [{"name": "wall", "box": [[4, 6], [0, 7]]}],
-        "regions": {"a": {"box": [[0, 2], [0, 2]]}, "b": {"box": [[8, 10], [0, 2]]}},
-        "robot": {"model": "double_integrator", "dt": 1.0, "u_max": 1.0, "x0": [1, 1, 0, 0]},
-    })
-    plan = ltlplan.plan(world, "G F a & G F b", timeout=120)
-    assert plan.status == "sat" and plan.loop is not None
-    assert plan.stats.get("closure_lemmas_shifted", 0) > 0
-    assert ltlplan.verify_plan(plan, world, ltlplan.parse("G F a & G F b")).ok
-
-
 def test_a_deadline_works_with_every_sat_back_end():
     # CaDiCaL in pysat has no interrupt: a deadline must still give the same answers there.
     import time
