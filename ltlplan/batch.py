@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
-from ltlplan.errors import LtlplanError
+from ltlplan.errors import InputError
 
 ERROR = "error"
 
@@ -131,7 +131,7 @@ def plan_pair(job: Job, options: BatchOptions) -> dict:
             _atomic_write_plan(result, job.plan_path, save_plan)
     except SolverError as err:
         record.update(status=ERROR, error=f"solver failure: {err}")
-    except (LtlplanError, OSError) as err:
+    except (InputError, OSError) as err:
         record.update(status=ERROR, error=str(err))
     except Exception as err:  # a defect in ltlplan: record it, so one pair does not end a long sweep
         record.update(status=ERROR, error=f"internal error (please report): {type(err).__name__}: {err}")
@@ -176,7 +176,7 @@ def read_records(path: str) -> tuple[list[dict], int]:
             except ValueError:
                 if last:  # cut short by a crash
                     return records, pos
-                raise LtlplanError(f"{path}:{i + 1}: not a results record (a JSON object with spec, world, status)") from None
+                raise InputError(f"{path}:{i + 1}: not a results record (a JSON object with spec, world, status)") from None
             records.append(rec)
         pos += len(line) + (0 if last else 1)
     return records, pos
@@ -258,7 +258,7 @@ def _run_processes(todo: list[Job], options: BatchOptions, jobs: int, emit) -> s
         for fut in as_completed(futures):
             emit(fut.result())
     except BrokenProcessPool:
-        raise LtlplanError("a worker process died (out of memory?); rerun the same command to resume") from None
+        raise InputError("a worker process died (out of memory?); rerun the same command to resume") from None
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     return f"{jobs} processes"
@@ -268,7 +268,7 @@ def _run_ray(todo: list[Job], options: BatchOptions, address: str | None, jobs: 
     try:
         import ray
     except ImportError:
-        raise LtlplanError("--ray needs Ray, which is not installed: pip install 'ltlplan[ray]'") from None
+        raise InputError("--ray needs Ray, which is not installed: pip install 'ltlplan[ray]'") from None
     started = not ray.is_initialized()
     if started:
         if address:

@@ -1,15 +1,21 @@
 """The one error hierarchy of ltlplan.
 
-Every error a user can cause derives from :class:`LtlplanError`.  Library code
-raises these; only the CLI turns them into messages and exit codes (2 for bad
-input).  An impossible mission is *not* an error: the planner returns a status.
+Every error ltlplan raises on purpose derives from :class:`LtlplanError`.
+Library code raises these; only the CLI turns them into messages and exit codes
+(2 for the :class:`InputError` branch: the user's input cannot be used).  An
+impossible mission is *not* an error: the planner returns a status.  Misusing
+the Python API (a wrong type, an out-of-range argument) raises the builtin
+``TypeError``/``ValueError``, as Python libraries do.
 
     LtlplanError
-    ├── SpecError            a spec (LTL formula) that cannot be read
-    ├── JsonInputError       a JSON input, located by file and JSON path
-    │   ├── WorldError       a world file or dict that cannot be used
-    │   └── PlanFileError    a plan file that cannot be read
-    ├── OutputError          a file the CLI was asked to write cannot be written
+    ├── InputError           the user's input cannot be used (CLI exit 2)
+    │   ├── SpecError        a spec (LTL formula) that cannot be read
+    │   ├── JsonInputError   a JSON input, located by file and JSON path
+    │   │   ├── WorldError   a world file or dict that cannot be used
+    │   │   └── PlanFileError  a plan file that cannot be read
+    │   └── OutputError      a file the CLI was asked to write cannot be written
+    ├── DegenerateError      a convex set without interior (also a ValueError)
+    ├── TimeLimitReached     a stage ran out of time: no verdict (also a TimeoutError)
     └── SolverError          a numerical back end failed unexpectedly
 """
 
@@ -22,7 +28,11 @@ class LtlplanError(Exception):
     """Base class of every ltlplan error."""
 
 
-class SpecError(LtlplanError):
+class InputError(LtlplanError):
+    """The user's input (a spec, a world, a plan file, an output path, a command line) cannot be used."""
+
+
+class SpecError(InputError):
     """A spec that cannot be parsed, located to file, line and column.
 
     ``str(err)`` reads ``file:line:col: message`` followed by the source line
@@ -71,7 +81,7 @@ class SpecError(LtlplanError):
 _CONTEXT = 100
 
 
-class JsonInputError(LtlplanError):
+class JsonInputError(InputError):
     """A JSON input that cannot be used, located by file and JSON path.
 
     ``str(err)`` reads ``maze.json: obstacles[3].polygon: self-intersecting at (4.0, 2.0)``.
@@ -93,13 +103,33 @@ class PlanFileError(JsonInputError):
     """A plan file that cannot be read (bad JSON, missing keys, wrong shapes)."""
 
 
-class OutputError(LtlplanError):
+class OutputError(InputError):
     """A file that cannot be written, named with the reason: ``plan.json: cannot write: No space left on device``."""
 
     def __init__(self, message: str, *, source: str) -> None:
         self.message = message
         self.source = source
         super().__init__(f"{source}: {message}")
+
+
+class DegenerateError(LtlplanError, ValueError):
+    """A convex set that has no interior: collinear or coplanar points, an empty or unbounded H-polytope.
+
+    The world reader turns it into a :class:`WorldError` located at the shape.
+    """
+
+
+class TimeLimitReached(LtlplanError, TimeoutError):
+    """A stage ran out of time before it decided: what it was asked has *no* verdict.
+
+    ``stage`` names where the time ran out (``"lp"``, ``"sat"``, ``"timing"``).
+    The planner catches it and answers ``unknown``; it never means infeasible —
+    reporting an LP cut short as infeasible would let an unsound lemma be learned.
+    """
+
+    def __init__(self, message: str = "the time limit was reached", *, stage: str = "lp") -> None:
+        self.stage = stage
+        super().__init__(message)
 
 
 class SolverError(LtlplanError):

@@ -177,34 +177,34 @@ def test_effort_objective_gives_the_least_control():
 def test_bad_candidates_are_named():
     cells, edges = box_cells([[[0, 3], [0, 2]], [[3, 6], [0, 2]], [[6, 9], [0, 2]]])
     problem = ContinuousProblem.build(single_integrator([1, 1], 1.0), cells, adjacency=edges)
-    with pytest.raises(LtlplanError, match="step 0 -> 1 moves between cells 0 and 2"):
+    with pytest.raises(ValueError, match="step 0 -> 1 moves between cells 0 and 2"):
         check(problem, (0, 2))
-    with pytest.raises(LtlplanError, match="cells are 0..2"):
+    with pytest.raises(ValueError, match="cells are 0..2"):
         check(problem, (0, 7))
-    with pytest.raises(LtlplanError, match=r"loop 3 must be in 0\.\.1 \(bound 2\)"):
+    with pytest.raises(ValueError, match=r"loop 3 must be in 0\.\.1 \(bound 2\)"):
         check(problem, (0, 0, 0), 3)
-    with pytest.raises(LtlplanError, match=r"cells\[2\] == cells\[0\]"):
+    with pytest.raises(ValueError, match=r"cells\[2\] == cells\[0\]"):
         check(problem, (0, 1, 1), 0)
-    with pytest.raises(LtlplanError, match="at least one cell"):
+    with pytest.raises(ValueError, match="at least one cell"):
         check(problem, ())
 
 
 def test_bad_dynamics_are_named():
-    with pytest.raises(LtlplanError, match="square"):
+    with pytest.raises(ValueError, match="square"):
         Dynamics(np.zeros((2, 3)), np.zeros((2, 1)), (0,), np.zeros(2), 1.0)
-    with pytest.raises(LtlplanError, match="B must have 2 rows"):
+    with pytest.raises(ValueError, match="B must have 2 rows"):
         Dynamics(np.eye(2), np.zeros((3, 1)), (0,), np.zeros(2), 1.0)
-    with pytest.raises(LtlplanError, match="u_max"):
+    with pytest.raises(ValueError, match="u_max"):
         Dynamics(np.eye(2), np.eye(2), (0, 1), np.zeros(2), 0.0)
-    with pytest.raises(LtlplanError, match="position"):
+    with pytest.raises(ValueError, match="position"):
         Dynamics(np.eye(2), np.eye(2), (0, 0), np.zeros(2), 1.0)
-    with pytest.raises(LtlplanError, match="state_bounds"):
+    with pytest.raises(ValueError, match="state_bounds"):
         Dynamics(np.eye(2), np.eye(2), (0, 1), np.zeros(2), 1.0, [[1, 0], [0, 1]])
 
 
 def test_cells_must_match_the_robot():
     cells3d = box_cells([[[0, 1], [0, 1], [0, 1]]])[0]
-    with pytest.raises(LtlplanError, match="3-dimensional"):
+    with pytest.raises(ValueError, match="3-dimensional"):
         ContinuousProblem.build(single_integrator([0.5, 0.5], 1.0), cells3d)
 
 

@@ -98,8 +98,12 @@ def test_a_deadline_in_the_past_raises_on_the_next_solve(solver):
 
 
 def test_time_limit_reached_is_not_an_input_error():
-    assert not issubclass(TimeLimitReached, LtlplanError)
-    assert issubclass(TimeLimitReached, Exception)
+    # in the tree (so a caller can catch every ltlplan error at once) and a TimeoutError, but not bad input
+    from ltlplan.errors import InputError
+
+    assert issubclass(TimeLimitReached, LtlplanError) and issubclass(TimeLimitReached, TimeoutError)
+    assert not issubclass(TimeLimitReached, InputError)
+    assert TimeLimitReached("x").stage == "lp" and TimeLimitReached("x", stage="sat").stage == "sat"
 
 
 @pytest.mark.parametrize("formulation", ["condensed", "sparse"])
@@ -125,7 +129,7 @@ def test_other_back_ends_agree_under_a_future_deadline(solver):
 def test_the_deadline_is_validated():
     problem, _ = candidates(4)
     for bad in ("soon", float("nan"), True):
-        with pytest.raises(LtlplanError, match="deadline"):
+        with pytest.raises(ValueError, match="deadline"):
             problem.set_deadline(bad)
     problem.set_deadline(5)
     assert problem.deadline == 5.0

@@ -79,7 +79,7 @@ def test_a_stopped_automaton_stage_is_unknown(monkeypatch):
     world = World.from_dict(WORLD)
 
     def slow(*args, **kw):
-        raise TimeoutError("test")
+        raise TimeLimitReached("test", stage="automaton")
 
     monkeypatch.setattr(search, "graph_satisfiable", slow)
     plan = ltlplan.plan(world, "F goal", timeout=60)

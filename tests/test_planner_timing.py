@@ -174,15 +174,15 @@ def test_a_robot_that_cannot_stop_gets_no_timing():
 
 def test_bad_visit_sequences_are_errors(wall):
     problem, visits = wall
-    with pytest.raises(LtlplanError, match="not adjacent"):
+    with pytest.raises(ValueError, match="not adjacent"):
         T.retime(problem, (visits[0], visits[-1]))
-    with pytest.raises(LtlplanError, match="same cell"):
+    with pytest.raises(ValueError, match="same cell"):
         T.retime(problem, (visits[0], visits[0]))
-    with pytest.raises(LtlplanError, match="must be adjacent"):
+    with pytest.raises(ValueError, match="must be adjacent"):
         T.retime(problem, visits, loop_visit=0)  # the goal is not next to the start
-    with pytest.raises(LtlplanError, match="rest=True"):
+    with pytest.raises(ValueError, match="rest=True"):
         T.retime(problem, visits, loop_visit=0, rest=True)
-    with pytest.raises(LtlplanError, match="durations"):
+    with pytest.raises(ValueError, match="durations"):
         T.retime(problem, visits, durations=[1])
 
 

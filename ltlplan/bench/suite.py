@@ -91,9 +91,9 @@ class Instance:
         m = re.fullmatch(r"maze(\d+)-n(\d+)-s(\d+)", name)
         if m:
             return cls(int(m.group(1)), "random", int(m.group(2)), int(m.group(3)))
-        from ltlplan.errors import LtlplanError
+        from ltlplan.errors import InputError
 
-        raise LtlplanError(f"unknown instance {name!r}: expected mazeK-unicycle, mazeK-double_integrator or mazeK-nN-sS")
+        raise InputError(f"unknown instance {name!r}: expected mazeK-unicycle, mazeK-double_integrator or mazeK-nN-sS")
 
     @property
     def name(self) -> str:

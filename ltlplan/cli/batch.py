@@ -46,17 +46,17 @@ def register(sub) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from ltlplan.batch import ERROR, BatchOptions, format_summary, run_batch
-    from ltlplan.errors import LtlplanError
+    from ltlplan.errors import InputError
 
     for kind, paths in (("spec", args.specs), ("world", args.world)):
         for path in paths:
             if not os.path.isfile(path):
-                raise LtlplanError(f"{path}: no such {kind} file")
+                raise InputError(f"{path}: no such {kind} file")
     if args.ray is not None:
         try:
             import ray  # noqa: F401
         except ImportError:
-            raise LtlplanError("--ray needs Ray, which is not installed: pip install 'ltlplan[ray]'") from None
+            raise InputError("--ray needs Ray, which is not installed: pip install 'ltlplan[ray]'") from None
     options = BatchOptions(timeout=args.timeout, max_horizon=args.max_horizon, explain_method=args.explain,
                            samples_only=args.samples_only, encoding=args.encoding, seed=args.seed)
     bar = None if args.quiet else _Bar(sys.stderr)

@@ -3,11 +3,12 @@
 Each subcommand lives in its own module ``ltlplan.cli.<name>`` exposing
 ``register(subparsers) -> argparse.ArgumentParser`` and ``run(args) -> int``.
 This is the only place that turns :class:`~ltlplan.errors.LtlplanError` into a
-message on stderr and exit status 2.
+message on stderr and an exit status: 2 for its input branch
+(:class:`~ltlplan.errors.InputError`), 5 for the rest (not the user's fault).
 
 Exit statuses: 0 success (``run``: sat), 1 ``verify`` found a violation,
 2 bad input or usage, 3 ``run``: unsat, 4 ``run``: unknown, 5 a numerical
-back end failed (a defect to report, not bad input), 130 interrupted (Ctrl-C),
+back end failed or another internal error (a defect to report, not bad input), 130 interrupted (Ctrl-C),
 141 standard output closed early (``ltlplan check specs/*.ltl | head -1``).
 
 Start-up is kept short: this module imports only the standard library, and
@@ -231,7 +232,7 @@ def _main(argv: list[str], started: float) -> int:
     args.started = started
     import warnings
 
-    from ltlplan.errors import LtlplanError, SolverError
+    from ltlplan.errors import InputError, LtlplanError, SolverError
 
     warnings.showwarning = _show_warning
     try:
@@ -241,9 +242,12 @@ def _main(argv: list[str], started: float) -> int:
     except SolverError as err:  # not the user's fault: a back end failed
         print(f"ltlplan {args.command}: solver failure: {err}", file=sys.stderr)
         return EXIT_SOLVER_FAILURE
-    except LtlplanError as err:
+    except InputError as err:
         print(f"ltlplan {args.command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except LtlplanError as err:  # not the input's fault either (a broken installation, say)
+        print(f"ltlplan {args.command}: internal error: {err}", file=sys.stderr)
+        return EXIT_SOLVER_FAILURE
     except BrokenPipeError:
         raise
     except OSError as err:  # unreadable or unwritable files named on the command line

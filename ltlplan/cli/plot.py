@@ -66,12 +66,12 @@ def register(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    from ltlplan.errors import LtlplanError
+    from ltlplan.errors import InputError
     from ltlplan.planner import load_plan
     from ltlplan.world import load_world
 
     if not (args.out or args.animate or args.csv):
-        raise LtlplanError("nothing to write: give --out PNG, --animate GIF or --csv CSV")
+        raise InputError("nothing to write: give --out PNG, --animate GIF or --csv CSV")
     check_outputs(args)
     plan = load_plan(args.plan)
     world = load_world(args.world)

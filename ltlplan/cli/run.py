@@ -127,7 +127,7 @@ def format_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
         lines.append(f"reason: {s.get('unsat_reason', 'no run of the cell graph satisfies the formula')}")
         lines += [f"  {lemma}" for lemma in s.get("unsat_lemmas", [])]
     else:
-        where = {"time": "the time limit", "lp": "the time limit (in an LP)", "sat": "the time limit (in a SAT call)",
+        where = {"time": "the time limit", "lp": "the time limit (in an LP)", "sat": "the time limit (in a SAT call)", "timing": "the time limit (choosing the durations)",
                  "automaton": "the time limit (building the automaton)", "max_horizon": "the bound limit --max-horizon"}
         lines.append(f"stopped: {where.get(s.get('stopped_in'), s.get('stopped_in', '?'))} at bound {p.horizon}")
     if p.status == SAT:

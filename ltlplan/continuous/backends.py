@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.errors import SolverError
+from ltlplan.errors import SolverError, TimeLimitReached
 
 FEASIBLE, INFEASIBLE = "feasible", "infeasible"
 #: Simplex iterations allowed (per row and column) in a solve without fallbacks.
@@ -38,14 +38,6 @@ clock = time.perf_counter
 CHOOSE_SIMPLEX, PRIMAL_SIMPLEX = 0, 4
 #: HiGHS ``random_seed`` of a cold retry after a cold first run (the default seed is 0).
 RETRY_SEED = 1
-
-
-class TimeLimitReached(Exception):
-    """The deadline passed before an LP was decided: the LP has no verdict.
-
-    Deliberately not an :class:`~ltlplan.errors.LtlplanError` (those mean bad
-    input): running out of time is an answer ("unknown"), not an error.
-    """
 
 
 def time_left(deadline: float | None) -> float:

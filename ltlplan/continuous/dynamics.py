@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlplan.errors import LtlplanError
 
 
 def _readonly(a) -> np.ndarray:
@@ -48,31 +47,31 @@ class Dynamics:
         if B.ndim == 1:
             B = _readonly(B.reshape(-1, 1))
         if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise LtlplanError(f"dynamics: A must be a square matrix, got shape {A.shape}")
+            raise ValueError(f"dynamics: A must be a square matrix, got shape {A.shape}")
         n = A.shape[0]
         if B.ndim != 2 or B.shape[0] != n:
-            raise LtlplanError(f"dynamics: B must have {n} rows like A, got shape {B.shape}")
+            raise ValueError(f"dynamics: B must have {n} rows like A, got shape {B.shape}")
         if x0.shape != (n,):
-            raise LtlplanError(f"dynamics: x0 must have {n} entries, got shape {x0.shape}")
+            raise ValueError(f"dynamics: x0 must have {n} entries, got shape {x0.shape}")
         position = tuple(int(i) for i in self.position)
         if not position or len(set(position)) != len(position) or not all(0 <= i < n for i in position):
-            raise LtlplanError(f"dynamics: position {position} must be distinct state indices in 0..{n - 1}")
+            raise ValueError(f"dynamics: position {position} must be distinct state indices in 0..{n - 1}")
         u_max = float(self.u_max)
         if not (np.isfinite(u_max) and u_max > 0):
-            raise LtlplanError(f"dynamics: u_max must be a positive number, got {self.u_max!r}")
+            raise ValueError(f"dynamics: u_max must be a positive number, got {self.u_max!r}")
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(x0))):
-            raise LtlplanError("dynamics: A, B and x0 must be finite")
+            raise ValueError("dynamics: A, B and x0 must be finite")
         bounds = None
         if self.state_bounds is not None:
             bounds = _readonly(self.state_bounds)
             if bounds.shape != (n, 2) or np.any(np.isnan(bounds)) or np.any(bounds[:, 0] > bounds[:, 1]):
-                raise LtlplanError(f"dynamics: state_bounds must be {n} pairs [lo, hi] with lo <= hi")
+                raise ValueError(f"dynamics: state_bounds must be {n} pairs [lo, hi] with lo <= hi")
             if np.all(np.isinf(bounds)):
                 bounds = None  # no bound at all: the same as none, and cheaper
         arc = tuple(_readonly(C) for C in self.arc)
         for C in arc:
             if C.shape != (len(position), n):
-                raise LtlplanError(f"dynamics: an arc control-point map must be {len(position)} x {n}, got {C.shape}")
+                raise ValueError(f"dynamics: an arc control-point map must be {len(position)} x {n}, got {C.shape}")
         for name, value in (("A", A), ("B", B), ("x0", x0), ("position", position), ("u_max", u_max), ("state_bounds", bounds),
                             ("arc", arc)):
             object.__setattr__(self, name, value)

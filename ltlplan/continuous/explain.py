@@ -44,7 +44,6 @@ from ltlplan.continuous.generalize import generalize
 from ltlplan.continuous.lemma import Lemma
 from ltlplan.continuous.lp import Solver, System, ray_support
 from ltlplan.continuous.problem import ContinuousProblem
-from ltlplan.errors import LtlplanError
 
 METHODS = ("trivial", "prefix", "prefix-seed", "core", "dilate")
 
@@ -86,7 +85,7 @@ def explain(
     ``problem.stats`` and returned on the :class:`Explanation`.
     """
     if method not in METHODS:
-        raise LtlplanError(f"explain: method must be one of {METHODS}, not {method!r}")
+        raise ValueError(f"explain: method must be one of {METHODS}, not {method!r}")
     calls0, time0 = problem.stats.calls, problem.stats.time_s
     solver = solver or Solver.of(problem, cells, loop)
     if solver.feasible(full_system(solver), purpose=method):

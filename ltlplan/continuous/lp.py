@@ -39,7 +39,6 @@ import scipy.sparse as sp
 
 from ltlplan.continuous.backends import FEASIBLE, SESSIONS, UNDECIDED, Outcome, TimeLimitReached, time_left
 from ltlplan.continuous.problem import ContinuousProblem
-from ltlplan.errors import LtlplanError
 
 DYN, CELL, SEG, CLOSE, BOUND, ARC = 0, 1, 2, 3, 4, 5
 #: Fallbacks after which an "infeasible" verdict on a free-start subsystem is still
@@ -104,24 +103,24 @@ def validate_candidate(problem: ContinuousProblem, cells, loop) -> tuple[tuple[i
     try:
         cells = tuple(int(c) for c in cells)
     except (TypeError, ValueError) as exc:
-        raise LtlplanError(f"candidate: cells must be integers, got {cells!r}") from exc
+        raise ValueError(f"candidate: cells must be integers, got {cells!r}") from exc
     if not cells:
-        raise LtlplanError("candidate: at least one cell (step 0) is needed")
+        raise ValueError("candidate: at least one cell (step 0) is needed")
     N = problem.num_cells
     for t, c in enumerate(cells):
         if not 0 <= c < N:
-            raise LtlplanError(f"candidate: step {t} names cell {c}, but the cells are 0..{N - 1}")
+            raise ValueError(f"candidate: step {t} names cell {c}, but the cells are 0..{N - 1}")
     for t in range(len(cells) - 1):
         i, j = cells[t], cells[t + 1]
         if i != j and (min(i, j), max(i, j)) not in problem.transitions:
-            raise LtlplanError(f"candidate: step {t} -> {t + 1} moves between cells {i} and {j}, which are not adjacent")
+            raise ValueError(f"candidate: step {t} -> {t + 1} moves between cells {i} and {j}, which are not adjacent")
     K = len(cells) - 1
     if loop is not None:
         loop = int(loop)
         if not 0 <= loop < K:
-            raise LtlplanError(f"candidate: loop {loop} must be in 0..{K - 1} (bound {K})")
+            raise ValueError(f"candidate: loop {loop} must be in 0..{K - 1} (bound {K})")
         if cells[K] != cells[loop]:
-            raise LtlplanError(f"candidate: a lasso needs cells[{K}] == cells[{loop}], got {cells[K]} and {cells[loop]}")
+            raise ValueError(f"candidate: a lasso needs cells[{K}] == cells[{loop}], got {cells[K]} and {cells[loop]}")
     return cells, loop
 
 

@@ -44,7 +44,7 @@ from ltlplan.continuous.backends import HighsSession, TimeLimitReached, _split_r
 from ltlplan.continuous.check import LpResult, _quality
 from ltlplan.continuous.lp import UCOL, XCOL, Solver, System, effort_cost, layout, system_bounds
 from ltlplan.continuous.problem import RELATIVE_MARGIN, ContinuousProblem, default_margin
-from ltlplan.errors import LtlplanError, SolverError
+from ltlplan.errors import SolverError
 
 OBJECTIVES = ("none", "effort", "energy", "clearance")
 #: The planner's default (docs/design-continuous.md, "Objectives"): the check LP's own cost, so no re-solve.
@@ -77,7 +77,7 @@ def attempt(problem: ContinuousProblem, cells, loop: int | None, objective: str,
             deadline: float | None = None) -> tuple[LpResult | None, str | None]:
     """``(result, None)`` for an optimal feasible trajectory, or ``(None, why not)``."""
     if objective not in OBJECTIVES:
-        raise LtlplanError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
+        raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
     solver = Solver.of(problem, cells, loop)
     lp = solver.lp
     system = System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)

@@ -11,7 +11,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 from ltlplan.abstraction.cells import Cell
 from ltlplan.continuous.dynamics import Dynamics
 from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
-from ltlplan.errors import LtlplanError, warn
+from ltlplan.errors import warn
 
 SOLVERS = ("auto", "highs", "scipy", "clarabel")
 OBJECTIVES = ("effort", "feasibility")
@@ -91,7 +91,7 @@ def _edges_of(adjacency) -> list[tuple[int, int]]:
     try:
         return [(int(i), int(j)) for i, j in adjacency]
     except (TypeError, ValueError) as exc:
-        raise LtlplanError("adjacency must be an iterable of cell pairs (i, j)") from exc
+        raise ValueError("adjacency must be an iterable of cell pairs (i, j)") from exc
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,24 +164,24 @@ class ContinuousProblem:
         cells = tuple(cells)
         dyn = Dynamics.from_robot(robot)
         if solver not in SOLVERS:
-            raise LtlplanError(f"solver must be one of {SOLVERS}, not {solver!r}")
+            raise ValueError(f"solver must be one of {SOLVERS}, not {solver!r}")
         if objective not in OBJECTIVES:
-            raise LtlplanError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
+            raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
         if formulation not in FORMULATIONS:
-            raise LtlplanError(f"formulation must be one of {FORMULATIONS}, not {formulation!r}")
+            raise ValueError(f"formulation must be one of {FORMULATIONS}, not {formulation!r}")
         if solver == "auto":
             solver = "highs" if _has_highspy() else "scipy"
         elif solver == "highs" and not _has_highspy():  # pragma: no cover - depends on the installation
-            raise LtlplanError("solver 'highs' needs the highspy package (pip install highspy)")
+            raise ValueError("solver 'highs' needs the highspy package (pip install highspy)")
         for i, c in enumerate(cells):
             if c.id != i:
-                raise LtlplanError(f"cells: the cell at index {i} has id {c.id}; ids must be 0..N-1 in order")
+                raise ValueError(f"cells: the cell at index {i} has id {c.id}; ids must be 0..N-1 in order")
             if c.dim != dyn.w:
-                raise LtlplanError(f"cells: cell {i} is {c.dim}-dimensional but the robot has {dyn.w} position coordinates")
+                raise ValueError(f"cells: cell {i} is {c.dim}-dimensional but the robot has {dyn.w} position coordinates")
         if margin is None:
             margin = default_margin(cells)
         if not (np.isfinite(margin) and margin >= 0):
-            raise LtlplanError(f"margin must be a non-negative number, not {margin!r}")
+            raise ValueError(f"margin must be a non-negative number, not {margin!r}")
         scale = max(1.0, default_margin(cells) / RELATIVE_MARGIN)
         pairs = _edges_of(adjacency) if adjacency is not None else _hyperplane_neighbours(cells, scale)
         real = real_rows(cells, measures, atoms, scale=scale) if measures is not None else tuple(
@@ -209,7 +209,7 @@ class ContinuousProblem:
         answering; the retry chain and every back end obey it.
         """
         if deadline is not None and (isinstance(deadline, bool) or not isinstance(deadline, (int, float)) or np.isnan(deadline)):
-            raise LtlplanError(f"deadline must be a time.perf_counter() instant or None, not {deadline!r}")
+            raise ValueError(f"deadline must be a time.perf_counter() instant or None, not {deadline!r}")
         self._cache["deadline"] = None if deadline is None else float(deadline)
 
     @property
@@ -226,7 +226,7 @@ class ContinuousProblem:
         """The segment-safe rows for a move between the adjacent cells i and j (i != j)."""
         tr = self.transitions.get((min(i, j), max(i, j)))
         if tr is None:
-            raise LtlplanError(f"cells {i} and {j} are not adjacent")
+            raise ValueError(f"cells {i} and {j} are not adjacent")
         return tr
 
 

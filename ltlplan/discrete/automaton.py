@@ -75,6 +75,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Collection, Iterator
 
+from ltlplan.errors import TimeLimitReached
 from ltlplan.spec.formula import (
     Always,
     And,
@@ -258,7 +259,7 @@ def ltl_to_gba(formula: Formula, *, deadline: float | None = None) -> GBA:
     infinite words (sequences of sets of true atoms) that satisfy ``formula``.
 
     See the module docstring for the construction and its correctness.
-    ``deadline`` (a ``time.perf_counter()`` instant): :class:`TimeoutError`
+    ``deadline`` (a ``time.perf_counter()`` instant): :class:`~ltlplan.errors.TimeLimitReached`
     once it has passed (the construction is exponential in the worst case).
     """
     phi = nnf(formula)
@@ -298,7 +299,7 @@ def ltl_to_gba(formula: Formula, *, deadline: float | None = None) -> GBA:
     transitions: list[Transition] = []
     while queue:
         if deadline is not None and time.perf_counter() > deadline:
-            raise TimeoutError(f"the time limit was reached while building the automaton ({len(obligations)} states so far)")
+            raise TimeLimitReached(stage="automaton", message=f"the time limit was reached while building the automaton ({len(obligations)} states so far)")
         s = queue.popleft()
         q = state_of[s]
         # Sorted so the automaton (state numbering included) is deterministic.

@@ -93,6 +93,7 @@ from pysat.card import CardEnc, EncType
 from pysat.formula import IDPool
 from pysat.solvers import Solver, SolverNames
 
+from ltlplan.errors import TimeLimitReached
 from ltlplan.spec.formula import (
     Always,
     And,
@@ -407,7 +408,7 @@ class PathEncoder:
         """A path of exactly this bound whose trace satisfies the formula, or None.
 
         ``deadline`` (a ``time.perf_counter()`` instant): the SAT call is
-        interrupted then and :class:`TimeoutError` raised — an interrupted
+        interrupted then and :class:`~ltlplan.errors.TimeLimitReached` raised — an interrupted
         call has no answer.
         """
         act = self._ensure_bound(bound)
@@ -428,7 +429,7 @@ class PathEncoder:
     def _solve_until(self, deadline: float, assumptions: list[int]) -> bool:
         left = deadline - time.perf_counter()
         if left <= 0:
-            raise TimeoutError("the time limit was reached before the SAT call")
+            raise TimeLimitReached("the time limit was reached before the SAT call", stage="sat")
         timer = threading.Timer(left, self._interrupt)
         timer.start()
         try:
@@ -439,7 +440,7 @@ class PathEncoder:
             timer.cancel()
         if ok is None:
             self._solver.clear_interrupt()
-            raise TimeoutError("the SAT call was interrupted at the time limit")
+            raise TimeLimitReached("the SAT call was interrupted at the time limit", stage="sat")
         return ok
 
     def _interrupt(self) -> None:

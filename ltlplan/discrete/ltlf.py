@@ -292,7 +292,7 @@ def graph_satisfiable_ltlf(
 
     Exact (module docstring: the ``alive``/``dead`` bridge to the Büchi
     product).  The graph is as for :func:`~ltlplan.discrete.product.graph_satisfiable`
-    (staying put always allowed); ``deadline`` raises :class:`TimeoutError`.
+    (staying put always allowed); ``deadline`` raises :class:`~ltlplan.errors.TimeLimitReached`.
     """
     n = len(adjacency)
     if len(labels) != n:

@@ -42,6 +42,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
+from ltlplan.errors import TimeLimitReached
 from ltlplan.discrete.automaton import GBA, ltl_to_gba
 from ltlplan.spec.formula import Formula
 
@@ -87,7 +88,7 @@ def graph_satisfiable(
     ``adjacency[i]`` are the nodes reachable from i in one move (a self-loop is
     always added), ``labels[i]`` the atoms true at i, ``initial`` the allowed
     start nodes.  ``automaton`` may pass a prebuilt ``ltl_to_gba(formula)``.
-    Raises ValueError on a malformed graph, and :class:`TimeoutError` once
+    Raises ValueError on a malformed graph, and :class:`~ltlplan.errors.TimeLimitReached` once
     ``deadline`` (a ``time.perf_counter()`` instant) has passed.
     """
     n = len(adjacency)
@@ -168,7 +169,7 @@ class _Product:
         u = 0
         while u < len(self.cell):
             if deadline is not None and u % 1024 == 0 and time.perf_counter() > deadline:
-                raise TimeoutError(f"the time limit was reached while exploring the product ({u} nodes so far)")
+                raise TimeLimitReached(stage="automaton", message=f"the time limit was reached while exploring the product ({u} nodes so far)")
             c, q = self.cell[u], state[u]
             key = (q, start_letter if start_letter is not None and u < n_start else labels[c])
             if key not in moves:

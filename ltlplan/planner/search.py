@@ -181,9 +181,9 @@ def plan(
         satisfiable = graph_satisfiable_ltlf if ltlf else graph_satisfiable
         witness = satisfiable(adjacency, labels, initial, formula, deadline=deadline,
                          **({} if start_letter is None else {"start_letter": start_letter}))
-    except TimeoutError:
+    except TimeLimitReached as exc:
         stats.time_automaton_s = time.perf_counter() - t
-        stats.extra["stopped_in"] = "automaton"
+        stats.extra["stopped_in"] = exc.stage
         return answer(UNKNOWN, 0)
     stats.time_automaton_s = time.perf_counter() - t
     if witness is None:
@@ -242,7 +242,7 @@ def plan(
                 stats.extra["closure_lemmas_shifted"] = store.closure_shifted
                 while True:
                     if time.perf_counter() > deadline:
-                        raise TimeoutError("the time limit")
+                        raise TimeLimitReached("the time limit", stage="sat")
                     stats.iterations += 1
                     stats.sat_calls += 1
                     t = time.perf_counter()
@@ -296,8 +296,8 @@ def plan(
                     stats.extra["unsat_reason"] = UNSAT_DYNAMICS if store.count else UNSAT_GRAPH
                     stats.extra["unsat_lemmas"] = store.describe(cells)
                     return answer(UNSAT, K)
-    except (TimeLimitReached, TimeoutError) as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
-        stats.extra["stopped_in"] = "lp" if isinstance(exc, TimeLimitReached) else "sat"
+    except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
+        stats.extra["stopped_in"] = exc.stage
         if upper is not None:  # the shortest mode still has the timed plan: not shortest-proven, but verified
             stats.extra["stopped_in"] = None
             return dataclasses.replace(upper, stats=answer(SAT, upper.horizon).stats)

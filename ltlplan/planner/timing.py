@@ -73,7 +73,6 @@ import numpy as np
 from ltlplan.continuous import ContinuousProblem, LpResult, TimeLimitReached, check
 from ltlplan.continuous.explain import earliest_infeasible_prefix, prefix_system
 from ltlplan.continuous.lp import Solver
-from ltlplan.errors import LtlplanError
 
 #: Samples a timing may have at most, by default (a robot at dt 0.1 s over a long mission needs ~500).
 MAX_TOTAL = 2000
@@ -125,7 +124,7 @@ def _ending(n_visits: int, loop_visit: int | None, rest: bool) -> int | None:
     """``loop_visit``, checked against ``rest`` (which means the last visit)."""
     if rest:
         if loop_visit not in (None, n_visits - 1):
-            raise LtlplanError(f"timing: rest=True ends in the last visit {n_visits - 1}, not a loop to visit {loop_visit}")
+            raise ValueError(f"timing: rest=True ends in the last visit {n_visits - 1}, not a loop to visit {loop_visit}")
         return n_visits - 1
     return loop_visit
 
@@ -135,9 +134,9 @@ def expand(visits: Sequence[int], durations: Sequence[int], loop_visit: int | No
     """The candidate ``(cells, loop)`` of ``visits`` with ``durations`` (see the module docstring)."""
     visits, durations = tuple(int(v) for v in visits), tuple(int(d) for d in durations)
     if len(visits) != len(durations):
-        raise LtlplanError(f"timing: {len(visits)} visits but {len(durations)} durations")
+        raise ValueError(f"timing: {len(visits)} visits but {len(durations)} durations")
     if any(d < 1 for d in durations):
-        raise LtlplanError(f"timing: every duration must be >= 1, got {durations}")
+        raise ValueError(f"timing: every duration must be >= 1, got {durations}")
     loop_visit = _ending(len(visits), loop_visit, rest)
     cells = tuple(v for v, d in zip(visits, durations) for _ in range(d))
     if rest:
@@ -176,32 +175,32 @@ def _validate(problem: ContinuousProblem, visits, loop_visit, fixed) -> tuple[tu
     try:
         visits = tuple(int(v) for v in visits)
     except (TypeError, ValueError) as exc:
-        raise LtlplanError(f"timing: visits must be cell ids, got {visits!r}") from exc
+        raise ValueError(f"timing: visits must be cell ids, got {visits!r}") from exc
     if not visits:
-        raise LtlplanError("timing: at least one visit is needed")
+        raise ValueError("timing: at least one visit is needed")
     N = problem.num_cells
     for i, v in enumerate(visits):
         if not 0 <= v < N:
-            raise LtlplanError(f"timing: visit {i} names cell {v}, but the cells are 0..{N - 1}")
+            raise ValueError(f"timing: visit {i} names cell {v}, but the cells are 0..{N - 1}")
     for i in range(len(visits) - 1):
         a, b = visits[i], visits[i + 1]
         if a == b:
-            raise LtlplanError(f"timing: visits {i} and {i + 1} are the same cell {a}; consecutive visits must differ")
+            raise ValueError(f"timing: visits {i} and {i + 1} are the same cell {a}; consecutive visits must differ")
         if (min(a, b), max(a, b)) not in problem.transitions:
-            raise LtlplanError(f"timing: visits {i} and {i + 1} (cells {a}, {b}) are not adjacent")
+            raise ValueError(f"timing: visits {i} and {i + 1} (cells {a}, {b}) are not adjacent")
     m = len(visits) - 1
     if loop_visit is not None:
         loop_visit = int(loop_visit)
         if not 0 <= loop_visit <= m:
-            raise LtlplanError(f"timing: loop_visit {loop_visit} must be in 0..{m}")
+            raise ValueError(f"timing: loop_visit {loop_visit} must be in 0..{m}")
         a, b = visits[m], visits[loop_visit]
         if loop_visit < m and (a == b or (min(a, b), max(a, b)) not in problem.transitions):
-            raise LtlplanError(f"timing: the lasso closes from visit {m} (cell {a}) to visit {loop_visit} (cell {b}), "
+            raise ValueError(f"timing: the lasso closes from visit {m} (cell {a}) to visit {loop_visit} (cell {b}), "
                                "which must be adjacent cells (for 'stay in the last cell' use loop_visit = m)")
     fixed = {int(i): int(d) for i, d in (fixed or {}).items()}
     for i, d in fixed.items():
         if not 0 <= i <= m or d < 1:
-            raise LtlplanError(f"timing: fixed duration {d} of visit {i} must be >= 1 for a visit in 0..{m}")
+            raise ValueError(f"timing: fixed duration {d} of visit {i} must be >= 1 for a visit in 0..{m}")
     return visits, loop_visit, fixed
 
 
@@ -291,7 +290,7 @@ class _Clock:
     def check(self) -> None:
         limit = self.problem.deadline
         if limit is not None and time.perf_counter() >= limit:
-            raise TimeLimitReached("the time limit was reached during the timing search")
+            raise TimeLimitReached("the time limit was reached during the timing search", stage="timing")
 
 
 def _samples(durations: Sequence[int], loop_visit: int | None, rest: bool) -> int:
@@ -374,7 +373,7 @@ def retime(
     step, ~log2(K) LPs).
     """
     if locate not in ("visit", "step"):
-        raise LtlplanError(f"timing: locate must be 'visit' or 'step', not {locate!r}")
+        raise ValueError(f"timing: locate must be 'visit' or 'step', not {locate!r}")
     t0, calls0 = time.perf_counter(), problem.stats.calls
     loop_visit = _ending(len(visits), loop_visit, rest)
     visits, loop_visit, fixed = _validate(problem, visits, loop_visit, fixed)
@@ -384,7 +383,7 @@ def retime(
     else:
         d = [int(x) for x in durations]
         if len(d) != len(visits) or min(d) < 1:
-            raise LtlplanError(f"timing: durations must be {len(visits)} integers >= 1, got {tuple(durations)}")
+            raise ValueError(f"timing: durations must be {len(visits)} integers >= 1, got {tuple(durations)}")
     for i, x in fixed.items():
         d[i] = x
     while _samples(d, loop_visit, rest) > max_total:  # a too generous guess: shrink it into the limit

@@ -19,16 +19,14 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
+from ltlplan.errors import DegenerateError
+
 
 #: Relative rounding noise of a row evaluation a·x - b, absorbed by the segment test.
 ROUNDING = 1e-12
 
 #: Relative rounding noise allowed when a shape is read exactly (vertices on a facet, duplicate points).
 EXACT = 1e-11
-
-
-class DegenerateError(ValueError):
-    """A polytope that is empty, unbounded or not full-dimensional (the message says which)."""
 
 
 def unit_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
