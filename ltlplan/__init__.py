@@ -34,10 +34,12 @@ _EXPORTS: dict[str, str] = {
     "parse": "ltlplan.spec", "parse_file": "ltlplan.spec",
     "World": "ltlplan.world", "Robot": "ltlplan.world", "load_world": "ltlplan.world",
     "Cell": "ltlplan.abstraction", "abstract": "ltlplan.abstraction", "locate": "ltlplan.abstraction",
-    "plan": "ltlplan.planner", "Plan": "ltlplan.planner", "verify_plan": "ltlplan.planner",
+    "plan": "ltlplan.planner", "Plan": "ltlplan.planner", "PlanStats": "ltlplan.planner", "Status": "ltlplan.planner",
+    "verify_plan": "ltlplan.planner",
     "load_plan": "ltlplan.planner", "save_plan": "ltlplan.planner",
     "LtlplanError": "ltlplan.errors", "SpecError": "ltlplan.errors", "WorldError": "ltlplan.errors",
-    "PlanFileError": "ltlplan.errors", "SolverError": "ltlplan.errors",
+    "PlanFileError": "ltlplan.errors", "SolverError": "ltlplan.errors", "InputError": "ltlplan.errors",
+    "TimeLimitReached": "ltlplan.errors",
 }
 
 __all__ = ["__version__", *_EXPORTS]

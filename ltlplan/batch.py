@@ -136,8 +136,8 @@ def plan_pair(job: Job, options: BatchOptions) -> dict:
     except Exception as err:  # a defect in ltlplan: record it, so one pair does not end a long sweep
         record.update(status=ERROR, error=f"internal error (please report): {type(err).__name__}: {err}")
     else:
-        stats = dict(result.stats)
-        record.update(status=result.status, horizon=int(result.horizon), loop=result.loop)
+        stats = result.stats.as_dict()
+        record.update(status=result.status.value, horizon=int(result.horizon), loop=result.loop)
         record.update({k: stats.pop(k) for k in sorted(stats) if k.startswith("time_") and k.endswith("_s")})
         record["stats"] = stats
     record["wall_s"] = time.perf_counter() - start

@@ -348,8 +348,8 @@ def test_3d_worlds_report_no_clearance():
     world = load_world(ROOT / "specs" / "worlds" / "room3d.json")
     p = plan(world, "F " + sorted(world.regions)[0], mode="first", timeout=30)
     assert p.status == "sat"
-    assert p.stats["min_clearance"] is None and "3D" in p.stats["min_clearance_note"]
-    assert p.stats["path_length"] > 0 and p.stats["effort"] >= 0
+    assert p.stats.quality["min_clearance"] is None and "3D" in p.stats.quality["min_clearance_note"]
+    assert p.stats.quality["path_length"] > 0 and p.stats.quality["effort"] >= 0
 
 
 # ----------------------------------------------------------------------------- the planner
@@ -374,14 +374,14 @@ def test_clearance_is_never_below_the_default_on_the_spec_library(rooms, spec):
     if default.status != "sat":
         return
     assert best.cells == default.cells and best.loop == default.loop  # re-solved over the same candidate
-    assert best.stats["objective_status"] == "optimal"
+    assert best.stats.quality["objective_status"] == "optimal"
     assert verify_plan(best, rooms, formula).ok
-    assert best.stats["min_clearance"] >= default.stats["min_clearance"] - 1e-12
+    assert best.stats.quality["min_clearance"] >= default.stats.quality["min_clearance"] - 1e-12
     # the LP's certified margin r rose far above the default's δ (measured: 0.048 m at least, δ = 2e-5 m)
-    assert best.stats["clearance_margin"] > 100 * rooms_margin(rooms)
+    assert best.stats.quality["clearance_margin"] > 100 * rooms_margin(rooms)
     # the stats are the plan's own measures
     q = quality.measure(best, rooms, atoms(formula))
-    assert best.stats["path_length"] == pytest.approx(q["path_length"])
+    assert best.stats.quality["path_length"] == pytest.approx(q["path_length"])
 
 
 @pytest.mark.parametrize("objective", ["none", "effort", "energy"])
@@ -391,15 +391,15 @@ def test_every_objective_keeps_the_candidate_and_wins_on_its_measure(rooms, obje
     other = plan(rooms, formula, mode="first", timeout=20, objective=objective)
     assert other.status == default.status == "sat"
     assert verify_plan(other, rooms, formula).ok
-    assert other.stats["objective"] == objective
+    assert other.stats.quality["objective"] == objective
     for key in ("effort", "energy", "path_length", "duration", "min_clearance"):
-        assert key in other.stats
-    assert other.stats["duration"] == pytest.approx(other.horizon * rooms.robot.dt)
+        assert key in other.stats.quality
+    assert other.stats.quality["duration"] == pytest.approx(other.horizon * rooms.robot.dt)
     if objective == "energy":
         assert other.cells == default.cells
-        assert other.stats["energy"] <= default.stats["energy"] * (1 + 1e-9)
+        assert other.stats.quality["energy"] <= default.stats.quality["energy"] * (1 + 1e-9)
     if objective == "effort":
-        assert other.stats["effort"] == pytest.approx(default.stats["effort"])
+        assert other.stats.quality["effort"] == pytest.approx(default.stats.quality["effort"])
 
 
 def test_an_optimized_plan_that_fails_verification_is_not_returned(rooms, monkeypatch):
@@ -415,8 +415,8 @@ def test_an_optimized_plan_that_fails_verification_is_not_returned(rooms, monkey
     monkeypatch.setattr(quality, "attempt", shifted)
     p = plan(rooms, formula, mode="first", timeout=20, objective="energy")
     assert p.status == "sat" and verify_plan(p, rooms, formula).ok
-    assert p.stats["objective_status"].startswith("kept the search's plan: the optimized trajectory failed verification")
-    assert p.stats["objective_energy_failed"] == 1
+    assert p.stats.quality["objective_status"].startswith("kept the search's plan: the optimized trajectory failed verification")
+    assert p.stats.lp["objective_energy_failed"] == 1
 
 
 def test_bad_objective_is_rejected(rooms):
@@ -440,5 +440,5 @@ def test_the_shortest_mode_optimizes_too(rooms):
     default = plan(rooms, formula, timeout=30)
     best = plan(rooms, formula, timeout=30, objective="clearance")
     assert default.status == best.status == "sat" and best.cells == default.cells
-    assert best.stats["objective_status"] == "optimal" and verify_plan(best, rooms, formula).ok
-    assert best.stats["min_clearance"] > default.stats["min_clearance"]
+    assert best.stats.quality["objective_status"] == "optimal" and verify_plan(best, rooms, formula).ok
+    assert best.stats.quality["min_clearance"] > default.stats.quality["min_clearance"]

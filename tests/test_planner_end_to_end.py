@@ -25,7 +25,7 @@ WORLDS = ROOT / "specs" / "worlds"
 
 def assert_verified(result, world, formula, *, samples_only=False):
     assert result.status == SAT, result.stats
-    assert result.stats["verification_failures"] == 0
+    assert result.stats.verification_failures == 0
     verdict = verify_plan(result, world, formula, samples_only=samples_only)
     assert verdict.ok, verdict.violation
     K = result.horizon
@@ -247,6 +247,6 @@ def test_shift_invariant_closure_lemmas_are_reused_at_later_bounds():
     })
     result = plan(world, "G F a & G F b", mode="shortest", timeout=120)  # the exact search learns the lemmas
     assert result.status == SAT and result.loop is not None
-    assert result.stats.get("closure_lemmas_shifted", 0) > 0
+    assert result.stats.closure_lemmas_shifted > 0
     assert verify_plan(result, world, parse("G F a & G F b")).ok
 

@@ -30,7 +30,7 @@ def test_an_lp_cut_by_the_deadline_gives_unknown(monkeypatch):
     # With X the timing search does not apply: only the exact search, whose LP the deadline cuts.
     plan = ltlplan.plan(world, "X F goal", timeout=60)
     assert plan.status == "unknown" and calls["explain"] == 3
-    assert plan.stats["stopped_in"] == "lp"
+    assert plan.stats.stopped_in == "lp"
     assert plan.states is None or len(plan.states) == 0
 
 
@@ -83,7 +83,7 @@ def test_a_stopped_automaton_stage_is_unknown(monkeypatch):
 
     monkeypatch.setattr(search, "graph_satisfiable", slow)
     plan = ltlplan.plan(world, "F goal", timeout=60)
-    assert plan.status == "unknown" and plan.stats["stopped_in"] == "automaton"
+    assert plan.status == "unknown" and plan.stats.stopped_in == "automaton"
 
 
 def test_a_deadline_works_with_every_sat_back_end():

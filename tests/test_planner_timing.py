@@ -16,7 +16,7 @@ from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formu
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.errors import LtlplanError
 from ltlplan.planner import timing as T
-from ltlplan.planner.search import _initial_cells
+from ltlplan.planner.start import initial_cells as _initial_cells
 from ltlplan.spec import parse
 from ltlplan.world import World
 

@@ -259,7 +259,7 @@ def test_inevitable_collision_is_unsat_within_a_second(name, spec):
     world = World.from_dict(NO_PLAN[name][0])
     result = ltlplan.plan(world, spec, timeout=1)
     assert result.status == "unsat", (result.status, result.horizon)
-    assert result.stats["unsat_reason"] == "the dynamics rule out every run"
+    assert result.stats.unsat_reason == "the dynamics rule out every run"
 
 
 # -- (c) stlpy's scenarios in the CLI -----------------------------------------------------------------

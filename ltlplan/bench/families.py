@@ -911,7 +911,7 @@ def world_quotient(world, graph) -> Quotient:
 
 def _record(row: Row, p) -> None:
     """Copy a plan's status, bound and stats into ``row``."""
-    st = dict(p.stats)
+    st = p.stats.as_dict()
     row.status, row.bound = p.status, p.horizon
     row.time_s = float(st.get("time_total_s", 0.0))
     row.iterations = int(st.get("iterations", 0))
@@ -953,7 +953,7 @@ def run_one(
         return row
     q = world_quotient(world, graph)
     w, exhaustive = graph_witness(q, formula, max_length=oracle_length)
-    if w is not None and p.status == "unsat" and p.stats.get("unsat_reason") == "the dynamics rule out every run":
+    if w is not None and p.status == "unsat" and p.stats.unsat_reason == "the dynamics rule out every run":
         # The graph has a witness, the planner says the dynamics rule every run out: judge it by the
         # letters the robot can read in its first moves, from exact reachable boxes (no planner code).
         row.oracle = f"witness {len(w.blocks)}"

@@ -122,7 +122,7 @@ def run_plan(world_fn, spec, *, mode: str, timeout: float, head: dict) -> dict:
         return {**head, "status": "error", "horizon": None, "wall_s": rec["wall_s"], "timed_out": False,
                 "error": rec["error"], **{k: None for k in _KEYS}}
     wall = time.perf_counter() - t
-    s = result.stats
+    s = result.stats.as_dict()
     rec = {**head, "status": result.status, "horizon": int(result.horizon) if result.horizon is not None else None,
            "loop": result.loop, "wall_s": wall, "error": None, **{k: s.get(k) for k in _KEYS}}
     rec["timed_out"] = result.status == "unknown" and (s.get("time_total_s") or wall) >= timeout * 0.999
@@ -696,7 +696,7 @@ def render_sampling(results: dict) -> str:
                    "median steps; MILP: status, time, steps)\n")
         out.append(_table(["problem"] + [f"OMPL {p}" for p in planners] + ["MILP"], body))
         out.append("")
-    out.append("Times are end-to-end (`Plan.stats[\"time_total_s\"]`: abstraction included); *first plan* is "
+    out.append("Times are end-to-end (`Plan.stats.time_total_s`: abstraction included); *first plan* is "
                "`time_first_plan_s`, when first mode had its first verified timing (before compressing it). Medians over "
                "the runs made; a timed-out run counts at its limit. A (problem, mode) that timed out is not run again at "
                "a smaller dt or in later runs (\"not run\"). Our plans end where the robot can stay (a hold at the end); "

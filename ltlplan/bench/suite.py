@@ -272,7 +272,7 @@ def plan_record(result, *, wall_s: float, timeout: float) -> dict:
     returned trajectory (K for a plan); ``timed_out`` says an ``unknown`` came
     from the time limit (the planner stops at its first check past it).
     """
-    s = result.stats
+    s = result.stats.as_dict()
     rec = {"status": result.status, "horizon": int(result.horizon), "loop": result.loop,
            "steps": int(len(result.inputs)) if result.status == "sat" else None,
            "cells_in_abstraction": s.get("cells"), "wall_s": wall_s, "timeout_s": timeout,

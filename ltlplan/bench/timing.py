@@ -28,7 +28,7 @@ from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.planner import timing as T
-from ltlplan.planner.search import _initial_cells
+from ltlplan.planner.start import initial_cells as _initial_cells
 from ltlplan.spec import parse
 
 #: Seconds each retime may take before it counts as a timeout.

@@ -120,16 +120,16 @@ def format_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
         return head
     lines = [head, f"spec: {p.spec}" + ("   (LTLf: a finite run, the mission ends at the last step)" if p.semantics == "ltlf" else "")]
     if p.status == SAT:
-        lb = s.get("lower_bound", 0)
-        lines.append(f"mode: {s.get('mode', '?')}   bounds proven infeasible: {'below ' + str(lb) if lb else 'none'}"
-                     f"   end: {'holds still (stays forever)' if s.get('end') == 'stay' else 'free'}")
+        lb = s.lower_bound
+        lines.append(f"mode: {s.mode or '?'}   bounds proven infeasible: {'below ' + str(lb) if lb else 'none'}"
+                     f"   end: {'holds still (stays forever)' if p.end == 'stay' else 'free'}")
     elif p.status == UNSAT:
-        lines.append(f"reason: {s.get('unsat_reason', 'no run of the cell graph satisfies the formula')}")
-        lines += [f"  {lemma}" for lemma in s.get("unsat_lemmas", [])]
+        lines.append(f"reason: {s.unsat_reason or 'no run of the cell graph satisfies the formula'}")
+        lines += [f"  {lemma}" for lemma in s.unsat_lemmas]
     else:
         where = {"time": "the time limit", "lp": "the time limit (in an LP)", "sat": "the time limit (in a SAT call)", "timing": "the time limit (choosing the durations)",
                  "automaton": "the time limit (building the automaton)", "max_horizon": "the bound limit --max-horizon"}
-        lines.append(f"stopped: {where.get(s.get('stopped_in'), s.get('stopped_in', '?'))} at bound {p.horizon}")
+        lines.append(f"stopped: {where.get(s.stopped_in, s.stopped_in or '?')} at bound {p.horizon}")
     if p.status == SAT:
         lines.append("cells:")
         for t, (c, labels) in enumerate(zip(p.cells, p.labels)):
@@ -142,13 +142,12 @@ def format_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
                 u = " ".join(f"{v: .4f}" for v in p.inputs[t]) if t < p.horizon else ""
                 lines.append(f"  {t:4d}  x = [{x}]" + (f"  u = [{u}]" if u else ""))
     lines.append(
-        f"cells in abstraction: {s.get('cells', '?')}   iterations: {s.get('iterations', 0)}   "
-        f"SAT calls: {s.get('sat_calls', 0)}   LPs: {s.get('lp_calls', 0)}   clauses learned: {s.get('clauses_learned', 0)}"
+        f"cells in abstraction: {'?' if s.cells is None else s.cells}   iterations: {s.iterations}   "
+        f"SAT calls: {s.sat_calls}   LPs: {s.lp_calls}   clauses learned: {s.clauses_learned}"
     )
     lines.append(
         "time [s]: abstraction {:.4f}   automaton {:.4f}   SAT {:.4f}   LP {:.4f}   verification {:.4f}   total {:.4f}".format(
-            s.get("time_abstraction_s", 0.0), s.get("time_automaton_s", 0.0), s.get("time_sat_s", 0.0),
-            s.get("time_lp_s", 0.0), s.get("time_verify_s", 0.0), s.get("time_total_s", 0.0),
+            s.time_abstraction_s, s.time_automaton_s, s.time_sat_s, s.time_lp_s, s.time_verify_s, s.time_total_s,
         )
     )
     return "\n".join(lines)

@@ -31,6 +31,7 @@ reached (``horizon``) and the stats.  ``dynamics.dt`` and the time stamps
 from __future__ import annotations
 
 import csv
+import enum
 import json
 import math
 from dataclasses import dataclass, field
@@ -39,9 +40,26 @@ from typing import Any, Mapping
 import numpy as np
 
 from ltlplan.errors import PlanFileError, warn
+from ltlplan.planner.stats import PlanStats
 
-SAT, UNSAT, UNKNOWN = "sat", "unsat", "unknown"
-STATUSES = (SAT, UNSAT, UNKNOWN)
+
+class Status(str, enum.Enum):
+    """The planner's answer (OMPL-style: an impossible problem is an answer, not an error).
+
+    A ``str`` enum: ``plan.status == "sat"`` holds, and it prints and
+    serializes as its value.
+    """
+
+    SAT = "sat"  #: a verified plan
+    UNSAT = "unsat"  #: proven: no plan exists
+    UNKNOWN = "unknown"  #: a limit (time, bound) ran out first
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+
+
+SAT, UNSAT, UNKNOWN = Status.SAT, Status.UNSAT, Status.UNKNOWN
+STATUSES = tuple(Status)
 SEMANTICS = ("ltl", "ltlf")
 
 #: What a loop-free run does after its last sample: hold x_K forever, or nothing claimed.
@@ -67,7 +85,7 @@ class Plan:
     and ``labels`` have K+1 entries; otherwise they are empty.
     """
 
-    status: str
+    status: Status
     spec: str
     horizon: int
     loop: int | None = None
@@ -76,7 +94,7 @@ class Plan:
     states: np.ndarray = field(default_factory=lambda: _frozen_array(np.zeros((0, 0)), 2))
     inputs: np.ndarray = field(default_factory=lambda: _frozen_array(np.zeros((0, 0)), 2))
     dynamics: Mapping[str, Any] | None = None
-    stats: Mapping[str, Any] = field(default_factory=dict)
+    stats: PlanStats = field(default_factory=PlanStats)
     extra: Mapping[str, Any] = field(default_factory=dict)  # e.g. the unicycle's recovered heading
     semantics: str = "ltl"  # how the spec is read: "ltl" (infinite runs) or "ltlf" (finite runs)
     end: str = STAY  # a loop-free run: "stay" (x_K held forever) or "free" (nothing claimed after K)
@@ -84,6 +102,9 @@ class Plan:
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             raise ValueError(f"unknown plan status {self.status!r}")
+        object.__setattr__(self, "status", Status(self.status))
+        if not isinstance(self.stats, PlanStats):
+            object.__setattr__(self, "stats", PlanStats.from_dict(self.stats))
         if self.semantics not in SEMANTICS:
             raise ValueError(f"unknown plan semantics {self.semantics!r}")
         if self.semantics == "ltlf" and self.loop is not None:
@@ -124,7 +145,7 @@ class Plan:
 
     def to_json(self) -> dict:
         """The plan as a JSON-ready dict (the plan-file format)."""
-        out: dict[str, Any] = {"status": self.status, "spec": self.spec, "semantics": self.semantics, "horizon": int(self.horizon),
+        out: dict[str, Any] = {"status": self.status.value, "spec": self.spec, "semantics": self.semantics, "horizon": int(self.horizon),
                                "end": self.end}
         if self.status == SAT:
             out.update(
@@ -144,7 +165,7 @@ class Plan:
             }
             if self.dt is not None:
                 out["dynamics"]["dt"] = self.dt
-        out["stats"] = dict(self.stats)
+        out["stats"] = {k: _jsonable(v) for k, v in self.stats.as_dict().items()}
         out.update({k: _jsonable(v) for k, v in self.extra.items()})
         return out
 
@@ -191,7 +212,7 @@ def _plan_from_json(data: Any, source: str | None) -> Plan:
             fail(key, "missing")
     status = data["status"]
     if status not in STATUSES:
-        fail("status", f"must be one of {', '.join(STATUSES)}, not {status!r}")
+        fail("status", f"must be one of {', '.join(s.value for s in STATUSES)}, not {status!r}")
     if not isinstance(data["spec"], str):
         fail("spec", "must be a string")
     horizon = _int(data["horizon"], "horizon", fail, minimum=0)
@@ -204,6 +225,10 @@ def _plan_from_json(data: Any, source: str | None) -> Plan:
     stats = data.get("stats", {})
     if not isinstance(stats, dict):
         fail("stats", "must be an object")
+    try:
+        stats = PlanStats.from_dict(stats)
+    except (TypeError, ValueError) as exc:
+        fail("stats", f"cannot be read: {exc}")
     dynamics = None
     if "dynamics" in data:
         d = data["dynamics"]

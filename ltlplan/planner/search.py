@@ -4,38 +4,43 @@
 
     G := ABSTRACT(world)                              # convex cells, adjacency
     if no run of G satisfies φ: return unsat          # exact: product with a Büchi automaton
-    for K = 0, 1, 2, ... (up to max_horizon if given): # within the time limit
+    if φ has no X:                                    # the first mode (the default)
+        time the witness's visits with the LP; if that verifies: return it (shortened)
+    for K = 0, 1, 2, ... (up to max_horizon if given): # the exact search, within the time limit
         while (ρ := DIS-PLAN(G, φ, K)) exists:         # a SAT model: cells c_0..c_K (+ loop)
             if CON-PLAN.check(ρ) is feasible:          # an LP over states and inputs
                 plan := the trajectory; if verify(plan): return sat
             else:
                 for each lemma of CON-PLAN.explain(ρ): # sound clauses over (step, cell) literals
-                    add it (at every time shift when it does not use x0)
+                    add it where it holds (LemmaStore)
+        if no path of any bound > K satisfies the clauses: return unsat  # the dynamics rule out every run
     return unknown
 
 The SAT side is one incremental solver for the whole run, so learned clauses
-and theory lemmas carry over from bound to bound.
+and theory lemmas carry over from bound to bound.  :func:`plan` is the entry;
+:class:`_Run` holds one run's inputs and counts, one method per stage.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import time
-from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
-from ltlplan.abstraction import abstract, locate
+from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain, formulation_for
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
 from ltlplan.discrete import BmcEncoder, ReachEncoder, graph_satisfiable, reach_avoid_form
 from ltlplan.discrete.ltlf import SEMANTICS, LtlfEncoder, graph_satisfiable_ltlf, warn_meaningless
-from ltlplan.errors import SpecError, WorldError
+from ltlplan.errors import SpecError
 from ltlplan.planner import quality
-from ltlplan.planner.plan import SAT, UNKNOWN, UNSAT, Plan
+from ltlplan.planner.lemmas import LemmaStore
+from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Plan, Status
+from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
+from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import collapse, compress, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, parse
@@ -56,28 +61,6 @@ UNSAT_DYNAMICS = "the dynamics rule out every run"
 #: Chosen by measurement: docs/benchmarks.md, "Counterexample strategies".
 DEFAULT_EXPLAIN = "dilate"
 ENCODINGS = ("auto", "bmc", "reach")
-
-
-@dataclass
-class _Stats:
-    iterations: int = 0
-    sat_calls: int = 0
-    lp_calls: int = 0
-    clauses_learned: int = 0
-    verification_failures: int = 0
-    time_abstraction_s: float = 0.0
-    time_automaton_s: float = 0.0
-    time_sat_s: float = 0.0
-    time_lp_s: float = 0.0
-    time_verify_s: float = 0.0
-    time_total_s: float = 0.0
-    extra: dict = field(default_factory=dict)
-    started: float = 0.0
-
-    def as_dict(self) -> dict:
-        d = {k: v for k, v in self.__dict__.items() if k not in ("extra", "started")}
-        d.update(self.extra)
-        return d
 
 
 def plan(
@@ -101,9 +84,9 @@ def plan(
 
     Returns a :class:`Plan` whose status is ``"sat"`` (verified against the
     exact world), ``"unsat"`` (proven: no run of the cell graph satisfies the
-    spec, or the dynamics rule out every run — ``stats["unsat_reason"]`` says
+    spec, or the dynamics rule out every run — ``stats.unsat_reason`` says
     which) or ``"unknown"`` (the horizon or time limit ran out:
-    ``stats["stopped_in"]`` says where, ``horizon`` at which bound).  An
+    ``stats.stopped_in`` says where, ``horizon`` at which bound).  An
     impossible mission is an answer, not an exception; only bad input raises.
 
     ``mode``: ``"shortest"`` is the seed's Algorithm 1 (the bound grows; the
@@ -117,7 +100,10 @@ def plan(
     wall clock) ends the search.  With ``timeout=math.inf`` give a
     ``max_horizon``, or a mission the dynamics cannot fly may run forever.
     ``graph`` may pass a precomputed abstraction of ``world``; ``progress`` is
-    called with a small status dict at each new bound.
+    called with a small status dict at each new bound; ``seed`` randomizes
+    the SAT solver's preferred phases; ``explain_method`` is CON-PLAN's
+    counterexample strategy (:data:`EXPLAIN_METHODS`), ``encoding`` forces
+    the BMC or the reach-avoid encoding (:data:`ENCODINGS`).
 
     ``semantics="ltlf"`` reads the spec over finite runs (LTLf: the mission ends
     at K, ``X`` is strong; :mod:`ltlplan.discrete.ltlf`): plans are loop-free,
@@ -132,293 +118,283 @@ def plan(
     (:func:`ltlplan.planner.quality.finish`); the stats report effort, energy,
     path length, duration and the minimum clearance whatever the objective.
     """
-    if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
-    if explain_method not in EXPLAIN_METHODS:
-        raise ValueError(f"explain_method must be one of {EXPLAIN_METHODS}, not {explain_method!r}")
-    if encoding not in ENCODINGS:
-        raise ValueError(f"encoding must be one of {ENCODINGS}, not {encoding!r}")
-    if semantics not in SEMANTICS:
-        raise ValueError(f"semantics must be one of {SEMANTICS}, not {semantics!r}")
-    ltlf = semantics == "ltlf"
-    if objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
-    start = time.perf_counter()
-    deadline = start + timeout
-    stats = _Stats(started=start)
-    formula = parse(spec) if isinstance(spec, str) else spec
-    spec_text = str(formula)
-    _check_atoms(formula, world)
-    if ltlf:
-        warn_meaningless(formula)
-        free_end = True  # an LTLf mission ends at K: nothing is said about what comes after
-    end = "free" if free_end else "stay"
-    stats.extra["mode"] = mode
-    stats.extra["end"] = end
-
-    t = time.perf_counter()
-    if graph is None:
-        graph = abstract(world)
-    stats.time_abstraction_s = time.perf_counter() - t
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    labels = [c.labels for c in cells]
-    robot = world.robot
-    initial, start_letter = _initial_cells(world, graph, exact=ltlf)
-    stats.extra.update(cells=len(cells), edges=graph.number_of_edges())
-
-    problem = None
-
-    def answer(status: str, horizon: int, **kw) -> Plan:
-        stats.time_total_s = time.perf_counter() - start
-        if problem is not None:  # the LP calls by purpose (check, core, generalize, ...) and numerical events
-            stats.extra.update({k: v for k, v in problem.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")})
-        return Plan(status=status, spec=spec_text, horizon=horizon, dynamics=_dynamics(robot), stats=stats.as_dict(),
-                    semantics=semantics, end=end, **kw)
-
-    t = time.perf_counter()
+    for name, value, allowed in (("mode", mode, MODES), ("explain_method", explain_method, EXPLAIN_METHODS),
+                                 ("encoding", encoding, ENCODINGS), ("semantics", semantics, SEMANTICS),
+                                 ("objective", objective, OBJECTIVES)):
+        if value not in allowed:
+            raise ValueError(f"{name} must be one of {allowed}, not {value!r}")
+    run = _Run(world, spec, mode=mode, timeout=timeout, free_end=free_end, samples_only=samples_only,
+               semantics=semantics, objective=objective, graph=graph)
     try:
-        satisfiable = graph_satisfiable_ltlf if ltlf else graph_satisfiable
-        witness = satisfiable(adjacency, labels, initial, formula, deadline=deadline,
-                         **({} if start_letter is None else {"start_letter": start_letter}))
+        witness = run.witness()
     except TimeLimitReached as exc:
-        stats.time_automaton_s = time.perf_counter() - t
-        stats.extra["stopped_in"] = exc.stage
-        return answer(UNKNOWN, 0)
-    stats.time_automaton_s = time.perf_counter() - t
+        return run.stopped(exc.stage, 0)
     if witness is None:
-        stats.extra["unsat_reason"] = UNSAT_GRAPH
-        return answer(UNSAT, 0)
-
-    n = np.asarray(robot.A).shape[0]
-    problem = ContinuousProblem.build(robot, graph, samples_only=samples_only, formulation=formulation_for(n),
-                                      atoms=atoms(formula), objective=SEARCH_OBJECTIVE[objective])
-    finish = functools.partial(_finish, problem=problem, world=world, formula=formula, objective=objective,
-                               samples_only=samples_only, answer=answer, end=end, stats=stats)
-    problem.set_deadline(deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
-    stats.extra["lower_bound"] = 0
-    upper = None  # a verified plan of the timing search: the answer of the first mode, an upper bound for the shortest
-    if not ltlf and stutter_invariant(formula):
+        return run.unsat(UNSAT_GRAPH, 0)
+    run.build_problem()
+    upper = None  # a verified plan of the timing search: the first mode's answer, the shortest mode's upper bound
+    if run.timing_applies():
         try:
-            upper = _timed_plan(problem, world, formula, witness, free_end=free_end, samples_only=samples_only,
-                                deadline=deadline, stats=stats, answer=answer, max_horizon=max_horizon, finish=finish)
-        except TimeLimitReached:
-            stats.extra["stopped_in"] = "lp"
-            return answer(UNKNOWN, 0)
+            upper = run.timed_plan(witness, max_horizon=max_horizon)
+        except TimeLimitReached as exc:
+            return run.stopped(exc.stage, 0)
         if upper is not None and mode == "first":
             return upper
-    reach = reach_avoid_form(formula) if encoding in ("auto", "reach") else None
-    if encoding == "reach" and reach is None:
-        raise SpecError(f"{spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
-    stay = not free_end
-    forced, letters = _forced_cells(world, graph, problem.dynamics)
-    if start_letter is not None:
-        letters[0] = start_letter
-    # The reach-avoid shapes (F Q, P U Q, propositional P, Q) mean the same on finite runs.
-    if reach is not None:
-        encoder = ReachEncoder(adjacency, labels, initial, formula, stay=stay, letters=letters)
-    elif ltlf:
-        encoder = LtlfEncoder(adjacency, labels, initial, formula, letters=letters)
-    else:
-        encoder = BmcEncoder(adjacency, labels, initial, formula, witnesses="lasso" if stay else "both", letters=letters)
-    restricted: set[int] = set()
-    store = LemmaStore()
+    return run.exact_search(upper, max_horizon=max_horizon, explain_method=explain_method, encoding=encoding,
+                            seed=seed, progress=progress)
 
-    K = 0
-    try:
-        with encoder as enc:
-            if seed is not None:
-                enc.randomize(seed)
 
-            def decide(K: int) -> Plan | None:
-                """The exact CEGAR at bound K: a verified plan, or None when bound K is proven to have none."""
-                if progress is not None:
-                    progress({"bound": K, "elapsed_s": time.perf_counter() - start, **stats.as_dict()})
-                for t in sorted(forced):
-                    if t <= K and t not in restricted:
-                        enc.restrict_step(t, forced[t])
-                        restricted.add(t)
-                stats.clauses_learned += store.extend_to(enc, K)
-                stats.extra["closure_lemmas_shifted"] = store.closure_shifted
-                while True:
-                    if time.perf_counter() > deadline:
-                        raise TimeLimitReached("the time limit", stage="sat")
-                    stats.iterations += 1
-                    stats.sat_calls += 1
-                    t = time.perf_counter()
-                    cand = enc.solve(K, deadline=deadline)
-                    stats.time_sat_s += time.perf_counter() - t
-                    if cand is None:
-                        return None
-                    t = time.perf_counter()
-                    result = check(problem, cand.cells, cand.loop)
-                    stats.lp_calls += 1
-                    stats.time_lp_s += time.perf_counter() - t
-                    if result.feasible:
-                        found = _make_plan(answer, cand.cells, cand.loop, result, world, end)
-                        t = time.perf_counter()
-                        verdict = verify_plan(found, world, formula, samples_only=samples_only, semantics=semantics)
-                        stats.time_verify_s += time.perf_counter() - t
-                        if verdict.ok:
-                            return found
-                        # A feasible LP whose trajectory fails exact verification is a numerical
-                        # defect; never report it, exclude just this candidate and go on.
-                        stats.verification_failures += 1
-                        stats.extra.setdefault("verification_messages", []).append(verdict.violation)
-                        enc.block(cand)
-                        stats.clauses_learned += 1
-                        continue
-                    t = time.perf_counter()
-                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
-                    stats.lp_calls += lemmas.lp_calls
-                    stats.time_lp_s += time.perf_counter() - t
-                    for lemma in lemmas:
-                        stats.clauses_learned += store.learn(enc, lemma, K)
+class _Run:
+    """One planner run: its inputs, the cell graph, the LP problem and the running counts.
 
-            for K in range(0, max_horizon + 1) if max_horizon is not None else itertools.count():
-                if upper is not None and K >= upper.horizon:  # every bound below the timed plan's is infeasible
-                    stats.extra["lower_bound"] = upper.horizon
-                    return dataclasses.replace(upper, stats=answer(SAT, upper.horizon).stats)
-                found = decide(K)
+    Mutable by design (the :class:`~ltlplan.planner.stats.Tally` counts as
+    the run goes); what it returns — :class:`Plan` and its
+    :class:`~ltlplan.planner.stats.PlanStats` — is frozen.
+    """
+
+    def __init__(self, world, spec, *, mode, timeout, free_end, samples_only, semantics, objective, graph) -> None:
+        self.tally = tally = Tally()
+        self.deadline = tally.started + timeout
+        self.world, self.robot = world, world.robot
+        self.formula = parse(spec) if isinstance(spec, str) else spec
+        self.spec_text = str(self.formula)
+        check_atoms(self.formula, world)
+        self.semantics, self.ltlf = semantics, semantics == "ltlf"
+        if self.ltlf:
+            warn_meaningless(self.formula)
+            free_end = True  # an LTLf mission ends at K: nothing is said about what comes after
+        self.free_end, self.end = free_end, FREE if free_end else STAY
+        self.samples_only, self.objective = samples_only, objective
+        tally.mode, tally.end = mode, self.end
+        t = tally.elapsed()
+        self.graph = abstract(world) if graph is None else graph
+        tally.time_abstraction_s = tally.elapsed() - t
+        self.cells = [self.graph.nodes[i]["cell"] for i in range(self.graph.number_of_nodes())]
+        self.adjacency = [tuple(self.graph.neighbors(i)) for i in range(len(self.cells))]
+        self.labels = [c.labels for c in self.cells]
+        self.initial, self.start_letter = initial_cells(world, self.graph, exact=self.ltlf)
+        tally.cells, tally.edges = len(self.cells), self.graph.number_of_edges()
+        self.problem: ContinuousProblem | None = None
+
+    # -- answers
+
+    def answer(self, status: Status, horizon: int, **kw) -> Plan:
+        """A :class:`Plan` with the counts so far (the LP calls by purpose and numerical events included)."""
+        lp = {}
+        if self.problem is not None:
+            lp = {k: v for k, v in self.problem.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")}
+        return Plan(status=status, spec=self.spec_text, horizon=horizon, dynamics=_dynamics(self.robot),
+                    stats=self.tally.freeze(lp), semantics=self.semantics, end=self.end, **kw)
+
+    def unsat(self, reason: str, horizon: int) -> Plan:
+        self.tally.unsat_reason = reason
+        return self.answer(UNSAT, horizon)
+
+    def stopped(self, stage: str, horizon: int) -> Plan:
+        """``unknown``: a limit ran out in ``stage`` at bound ``horizon``."""
+        self.tally.stopped_in = stage
+        return self.answer(UNKNOWN, horizon)
+
+    def restamp(self, found: Plan, horizon: int) -> Plan:
+        """``found`` with the final counts (it was made earlier in the run)."""
+        return dataclasses.replace(found, stats=self.answer(SAT, horizon).stats)
+
+    # -- stages
+
+    def witness(self):
+        """The exact emptiness check: a lasso of the cell graph whose word satisfies φ, or None (unsat)."""
+        t = self.tally.elapsed()
+        satisfiable = graph_satisfiable_ltlf if self.ltlf else graph_satisfiable
+        try:
+            return satisfiable(self.adjacency, self.labels, self.initial, self.formula, deadline=self.deadline,
+                               **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+        finally:
+            self.tally.time_automaton_s = self.tally.elapsed() - t
+
+    def build_problem(self) -> None:
+        """CON-PLAN's problem: the transition rows of every adjacent pair, the margin on the formula's faces."""
+        n = np.asarray(self.robot.A).shape[0]
+        self.problem = ContinuousProblem.build(self.robot, self.graph, samples_only=self.samples_only,
+                                               formulation=formulation_for(n), atoms=atoms(self.formula),
+                                               objective=SEARCH_OBJECTIVE[self.objective])
+        self.problem.set_deadline(self.deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
+
+    def timing_applies(self) -> bool:
+        """Whether the first mode's timing search is sound here: LTL (not LTLf) without ``X``."""
+        return not self.ltlf and stutter_invariant(self.formula)
+
+    def timed_plan(self, witness, *, max_horizon=None) -> Plan | None:
+        """The witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
+
+        For a formula without ``X`` every timing of the visits of the product's
+        witness lasso has the witness's word up to stuttering, so it satisfies
+        the formula; the timing search finds one the dynamics can fly, and
+        :func:`~ltlplan.planner.timing.compress` shortens it within the time
+        limit.  None when no timing was found (the exact search takes over).
+        """
+        tally, problem = self.tally, self.problem
+        visits, loop_visit = collapse(witness.cells, witness.loop)
+        shapes = []
+        if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
+            shapes.append(dict(loop_visit=None) if self.free_end else dict(rest=True))
+        shapes.append(dict(loop_visit=loop_visit))
+        t0, calls0 = tally.elapsed(), problem.stats.calls
+        try:
+            for shape in shapes:
+                timing = retime(problem, visits, deadline=self.deadline, **shape,
+                                **({} if max_horizon is None else {"max_total": max_horizon + 1}))
+                if timing is None:
+                    continue
+                tally.time_first_plan_s = found_in = tally.elapsed()
+                tally.first_horizon = timing.K
+                # Shortening is anytime; it gets a budget in proportion to what finding the plan took, so a
+                # plan found in 0.4 s is not held back for seconds of shortening (maze4 at dt 0.5 under load:
+                # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
+                budget = max(SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)
+                timing = compress(problem, timing, deadline=min(self.deadline, time.perf_counter() + budget))
+                if max_horizon is not None and timing.K > max_horizon:
+                    continue
+                found = self.verified(timing.cells, timing.loop, timing.result)
                 if found is not None:
-                    stats.extra["lower_bound"] = K  # the bounds below K were proven infeasible
-                    found = finish(found)
-                    return dataclasses.replace(found, stats=answer(SAT, K).stats)
-                # Bound K has no plan: every bound below K + 1 is proven infeasible.
-                stats.extra["lower_bound"] = K + 1
-                t = time.perf_counter()
-                longer = enc.exists_longer(K + 1, deadline=deadline)
-                stats.time_sat_s += time.perf_counter() - t
-                stats.sat_calls += 1
-                if not longer:
-                    # No path of any bound > K satisfies the permanent clauses, and none of a bound <= K
-                    # had a feasible model: with sound lemmas, no plan exists at all.
-                    stats.extra["unsat_reason"] = UNSAT_DYNAMICS if store.count else UNSAT_GRAPH
-                    stats.extra["unsat_lemmas"] = store.describe(cells)
-                    return answer(UNSAT, K)
-    except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
-        stats.extra["stopped_in"] = exc.stage
-        if upper is not None:  # the shortest mode still has the timed plan: not shortest-proven, but verified
-            stats.extra["stopped_in"] = None
-            return dataclasses.replace(upper, stats=answer(SAT, upper.horizon).stats)
-        return answer(UNKNOWN, K)
-    stats.extra["stopped_in"] = "max_horizon"
-    return answer(UNKNOWN, max_horizon)
+                    tally.lp_calls += problem.stats.calls - calls0
+                    tally.time_lp_s += tally.elapsed() - t0
+                    tally.timing_visits = len(visits)
+                    tally.time_timing_s = tally.elapsed() - t0
+                    return self.restamp(self.finish(found), timing.K)
+        finally:
+            tally.time_timing_s = tally.elapsed() - t0
+        tally.lp_calls += problem.stats.calls - calls0
+        return None
 
+    def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
+        """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
+        tally, problem = self.tally, self.problem
+        forced, letters = forced_cells(self.world, self.graph, problem.dynamics)
+        if self.start_letter is not None:
+            letters[0] = self.start_letter
+        encoder = self.encoder(encoding, letters)
+        restricted: set[int] = set()
+        store = LemmaStore()
+        K = 0
+        try:
+            with encoder as enc:
+                if seed is not None:
+                    enc.randomize(seed)
+                for K in range(0, max_horizon + 1) if max_horizon is not None else itertools.count():
+                    if upper is not None and K >= upper.horizon:  # every bound below the timed plan's is infeasible
+                        tally.lower_bound = upper.horizon
+                        return self.restamp(upper, upper.horizon)
+                    if progress is not None:
+                        progress({"bound": K, "elapsed_s": tally.elapsed(), **tally.freeze().as_dict()})
+                    for t in sorted(forced):  # a step the dynamics force is restricted like step 0
+                        if t <= K and t not in restricted:
+                            enc.restrict_step(t, forced[t])
+                            restricted.add(t)
+                    tally.clauses_learned += store.extend_to(enc, K)
+                    tally.closure_lemmas_shifted = store.closure_shifted
+                    found = self.decide(enc, K, store, explain_method)
+                    if found is not None:
+                        tally.lower_bound = K  # the bounds below K were proven infeasible
+                        return self.restamp(self.finish(found), K)
+                    tally.lower_bound = K + 1  # bound K has no plan: every bound below K + 1 is infeasible
+                    t = tally.elapsed()
+                    longer = enc.exists_longer(K + 1, deadline=self.deadline)
+                    tally.time_sat_s += tally.elapsed() - t
+                    tally.sat_calls += 1
+                    if not longer:
+                        # No path of any bound > K satisfies the permanent clauses, and none of a bound <= K
+                        # had a feasible model: with sound lemmas, no plan exists at all.
+                        tally.unsat_lemmas = store.describe(self.cells)
+                        return self.unsat(UNSAT_DYNAMICS if store.count else UNSAT_GRAPH, K)
+        except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
+            if upper is not None:  # the shortest mode still has the timed plan: not shortest-proven, but verified
+                return self.restamp(upper, upper.horizon)
+            return self.stopped(exc.stage, K)
+        return self.stopped("max_horizon", max_horizon)
 
-class LemmaStore:
-    """The theory lemmas of a run, and the arithmetic of where each one holds.
-
-    A lemma (:class:`~ltlplan.continuous.lemma.Lemma`) is the clause "not all
-    of these ``(step, cell)`` literals".  Where it holds:
-
-    * anchored (uses ``x_0``), no closure: at every bound, at its own steps —
-      one permanent clause;
-    * shift-invariant (no ``x_0``), no closure: at every shift ``s`` with
-      ``min step + s >= 0`` — the clause for each shift that fits the bound,
-      and at every new bound the shift whose last step is the new last step;
-    * closure (uses ``x_K = x_l``): at its bound and loop only, guarded by the
-      bound's activation and the loop literal; when shift-invariant too, at
-      every later bound ``K' = K + s`` with loop ``l + s``.
-    """
-
-    def __init__(self) -> None:
-        self.shiftable: list[list] = []  # [literals, the largest last step instantiated]
-        self.closures: list[list] = []  # [shift-invariant closure lemma, bounds it was added at]
-        self.count = 0
-        self.closure_shifted = 0
-        self._anchored: list = []
-
-    def learn(self, enc, lemma, K: int) -> int:
-        """Add ``lemma`` (learned at bound ``K``) to the encoder; return the number of clauses added."""
-        self.count += 1
-        lits = tuple(lemma.literals)
-        if lemma.loop is not None:
-            enc.add_clause(_shift_clause(enc, lits, 0) + [-enc.loop_lit(K, lemma.loop)], bound=K)
-            if lemma.shiftable:
-                self.closures.append([lemma, {K}])
-            return 1
-        if not lemma.shiftable:
-            self._anchored.append(lits)
-            enc.add_clause(_shift_clause(enc, lits, 0))
-            return 1
-        entry = [lits, max(t for t, _ in lits) - 1]
-        self.shiftable.append(entry)
-        return self._instantiate(enc, entry, K)
-
-    def _instantiate(self, enc, entry, K: int) -> int:
-        """Add the shifts of a shift-invariant lemma whose last step is new and at most K."""
-        lits, done = entry
-        lo, hi = min(t for t, _ in lits), max(t for t, _ in lits)
-        first = max(done + 1, hi - lo)  # the last step of the shift s = -lo
-        for end in range(first, K + 1):
-            enc.add_clause(_shift_clause(enc, lits, end - hi))
-        entry[1] = max(done, K)
-        return max(0, K + 1 - first)
-
-    def extend_to(self, enc, K: int) -> int:
-        """Add what bound ``K`` needs and has not got yet (bounds may come in any order); return the clauses added."""
-        added = sum(self._instantiate(enc, entry, K) for entry in self.shiftable)
-        for entry in self.closures:  # bound K' with loop l' holds at K with loop K - K' + l', cells shifted alike
-            lemma, bounds = entry
-            if K in bounds or not lemma.shifts(K):  # Lemma.shifts: the one shift at K, if its steps and loop fit
+    def decide(self, enc, K: int, store: LemmaStore, explain_method: str) -> Plan | None:
+        """The CEGAR loop at bound K: a verified plan, or None when bound K is proven to have none."""
+        tally, problem = self.tally, self.problem
+        while True:
+            if time.perf_counter() > self.deadline:
+                raise TimeLimitReached("the time limit", stage="sat")
+            tally.iterations += 1
+            tally.sat_calls += 1
+            t = tally.elapsed()
+            cand = enc.solve(K, deadline=self.deadline)
+            tally.time_sat_s += tally.elapsed() - t
+            if cand is None:
+                return None
+            t = tally.elapsed()
+            result = check(problem, cand.cells, cand.loop)
+            tally.lp_calls += 1
+            tally.time_lp_s += tally.elapsed() - t
+            if result.feasible:
+                found = self.verified(cand.cells, cand.loop, result)
+                if found is not None:
+                    return found
+                # A feasible LP whose trajectory fails exact verification is a numerical
+                # defect; never report it, exclude just this candidate and go on.
+                enc.block(cand)
+                tally.clauses_learned += 1
                 continue
-            s = K - lemma.bound
-            enc.add_clause(_shift_clause(enc, lemma.literals, s) + [-enc.loop_lit(K, lemma.loop + s)], bound=K)
-            bounds.add(K)
-            added += 1
-            self.closure_shifted += 1
-        return added
+            t = tally.elapsed()
+            lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
+            tally.lp_calls += lemmas.lp_calls
+            tally.time_lp_s += tally.elapsed() - t
+            for lemma in lemmas:
+                tally.clauses_learned += store.learn(enc, lemma, K)
 
-    def describe(self, cells, limit: int = 5) -> list[str]:
-        """A few lemmas in words, the anchored ones (about the first moves from x0) first."""
-        out = []
-        for lits in (self._anchored + [lits for lits, _ in self.shiftable])[:limit]:
-            out.append(" & ".join(f"step {t} in cell {c}" + (f" {sorted(cells[c].labels)}" if cells[c].labels else "")
-                                  for t, c in lits) + " is infeasible" + ("" if lits in self._anchored else " (at any time)"))
-        more = self.count - len(out)
-        if more > 0:
-            out.append(f"... and {more} more")
-        return out
+    # -- pieces
 
+    def encoder(self, encoding: str, letters: dict[int, frozenset[str]]):
+        """DIS-PLAN's encoder: reach-avoid when the formula has that shape, LTLf, or the BMC of LTL.
 
-def _shift_clause(enc, lits, s: int) -> list[int]:
-    """The clause "not all of ``lits`` shifted by ``s``" (every step ``t + s`` is >= 0 at the callers)."""
-    return [-enc.cell_lit(t + s, c) for t, c in lits]
+        ``letters`` fixes the letter of the steps (0 and forced ones) whose position no cell's labels match.
+        """
+        reach = reach_avoid_form(self.formula) if encoding in ("auto", "reach") else None
+        if encoding == "reach" and reach is None:
+            raise SpecError(f"{self.spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
+        args = (self.adjacency, self.labels, self.initial, self.formula)
+        # The reach-avoid shapes (F Q, P U Q, propositional P, Q) mean the same on finite runs.
+        if reach is not None:
+            return ReachEncoder(*args, stay=not self.free_end, letters=letters)
+        if self.ltlf:
+            return LtlfEncoder(*args, letters=letters)
+        return BmcEncoder(*args, witnesses="both" if self.free_end else "lasso", letters=letters)
 
+    def verified(self, cells, loop, result) -> Plan | None:
+        """The plan of a feasible candidate if it passes exact verification, else None (counted)."""
+        found = self.plan_of(cells, loop, result)
+        t = self.tally.elapsed()
+        verdict = verify_plan(found, self.world, self.formula, samples_only=self.samples_only, semantics=self.semantics)
+        self.tally.time_verify_s += self.tally.elapsed() - t
+        if verdict.ok:
+            return found
+        self.tally.failed_verification(verdict.violation)
+        return None
 
-def _forced_cells(world, graph, dynamics) -> tuple[dict[int, list[int]], dict[int, frozenset[str]]]:
-    """For each step ``1..`` whose position the dynamics force, the cells that may hold it (and fixed letters).
+    def finish(self, found: Plan) -> Plan:
+        """``found`` (verified) re-solved for the objective if that verifies too, its quality in the stats."""
+        return quality.finish(
+            found, problem=self.problem, world=self.world, formula=self.formula, objective=self.objective,
+            extra=self.tally.quality, rebuild=lambda result: self.plan_of(found.cells, found.loop, result),
+            verify=lambda p: verify_plan(p, self.world, self.formula, samples_only=self.samples_only),
+        )
 
-    Like step 0: the cells containing the forced position ``P A^t x̄`` that
-    carry exactly its (closed) labels — or, when none does, every cell
-    containing it, with the step's letter fixed to those labels.
-    """
-    cells, letters = {}, {}
-    last = min(dynamics.forced_steps, dynamics.n)
-    x = dynamics.x0
-    for t in range(1, last + 1):
-        x = dynamics.A @ x
-        cells[t], letter = _holders(world, graph, x[list(dynamics.position)])
-        if letter is not None:
-            letters[t] = letter
-    return cells, letters
+    def plan_of(self, cells, loop, result) -> Plan:
+        """The plan of a feasible candidate; its labels are the closed regions at each sample (the semantics' letters)."""
+        robot, world = self.robot, self.world
+        extra = {}
+        if getattr(robot, "model", None) == "unicycle":
+            from ltlplan.world.models import unicycle_controls
 
-
-def _holders(world, graph, p) -> tuple[list[int], frozenset[str] | None]:
-    """The cells that may hold a sample fixed at position ``p``, and its letter when no cell carries it.
-
-    The sample carries the closed labels of ``p`` (read with the verifier's
-    eps).  Normally some cells containing ``p`` carry exactly these; on a
-    corner where two regions touch none does (a point of both, a cell of one),
-    and then every cell containing ``p`` may hold the sample and its letter is
-    fixed to those labels instead of read off the cell.
-    """
-    eps = geometry_tolerance(world)
-    here = world.labels_at(p, tol=eps)
-    holders = locate(graph, p, tol=eps)
-    exact = [c for c in holders if graph.nodes[c]["cell"].labels == here]
-    return (exact, None) if exact else (list(holders), here)
+            extra["unicycle"] = unicycle_controls(robot, result.states, result.inputs)
+        P = result.states[:, list(robot.position)]
+        eps = geometry_tolerance(world)  # the labels as the verifier reads them
+        return self.answer(SAT, len(cells) - 1, loop=loop, cells=tuple(cells),
+                           labels=tuple(world.labels_at(p, tol=eps) for p in P),
+                           states=result.states, inputs=result.inputs, extra=extra)
 
 
 def stutter_invariant(formula: Formula) -> bool:
@@ -434,122 +410,8 @@ def stutter_invariant(formula: Formula) -> bool:
     return True
 
 
-def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, deadline, stats, answer,
-                max_horizon=None, finish=lambda found: found) -> Plan | None:
-    """The first mode: the witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
-
-    For a formula without ``X`` every timing of the visits of the product's
-    witness lasso has the witness's word up to stuttering, so it satisfies the
-    formula; the timing search finds one the dynamics can fly, and
-    :func:`~ltlplan.planner.timing.compress` shortens it within the time
-    limit.  None when no timing was found (the exact search takes over).
-    """
-    visits, loop_visit = collapse(witness.cells, witness.loop)
-    last = len(visits) - 1
-    shapes = []
-    if loop_visit == last:  # the witness ends by staying in its last cell
-        shapes.append(dict(loop_visit=None) if free_end else dict(rest=True))
-    shapes.append(dict(loop_visit=loop_visit))
-    t0 = time.perf_counter()
-    calls0 = problem.stats.calls
-    try:
-        for shape in shapes:
-            timing = retime(problem, visits, deadline=deadline, **shape,
-                            **({} if max_horizon is None else {"max_total": max_horizon + 1}))
-            if timing is None:
-                continue
-            stats.extra["time_first_plan_s"] = time.perf_counter() - stats.started
-            stats.extra["first_horizon"] = timing.K
-            # Shortening is anytime; it gets a budget in proportion to what finding the plan took, so a
-            # plan found in 0.4 s is not held back for seconds of shortening (maze4 at dt 0.5 under load:
-            # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
-            found_in = time.perf_counter() - stats.started
-            timing = compress(problem, timing, deadline=min(deadline, time.perf_counter() + max(
-                SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)))
-            if max_horizon is not None and timing.K > max_horizon:
-                continue
-            found = _make_plan(answer, timing.cells, timing.loop, timing.result, world, "free" if free_end else "stay")
-            t = time.perf_counter()
-            verdict = verify_plan(found, world, formula, samples_only=samples_only)
-            stats.time_verify_s += time.perf_counter() - t
-            if verdict.ok:
-                stats.lp_calls += problem.stats.calls - calls0
-                stats.time_lp_s += time.perf_counter() - t0
-                stats.extra["timing_visits"] = len(visits)
-                stats.extra["time_timing_s"] = time.perf_counter() - t0
-                found = finish(found)
-                return dataclasses.replace(found, stats=answer(SAT, timing.K).stats)
-            stats.verification_failures += 1
-            stats.extra.setdefault("verification_messages", []).append(verdict.violation)
-    finally:
-        stats.extra["time_timing_s"] = time.perf_counter() - t0
-    stats.lp_calls += problem.stats.calls - calls0
-    return None
-
-
-def _finish(found, *, problem, world, formula, objective, samples_only, answer, end, stats) -> Plan:
-    """``found`` (verified) re-solved for ``objective`` if that verifies too, its quality in the stats."""
-    return quality.finish(
-        found, problem=problem, world=world, formula=formula, objective=objective, extra=stats.extra,
-        rebuild=lambda result: _make_plan(answer, found.cells, found.loop, result, world, end),
-        verify=lambda p: verify_plan(p, world, formula, samples_only=samples_only),
-    )
-
-
-def _make_plan(answer, cells_, loop, result, world, end: str) -> Plan:
-    """The plan of a feasible candidate; its labels are the closed regions at each sample (the semantics' letters)."""
-    robot = world.robot
-    extra = {}
-    if getattr(robot, "model", None) == "unicycle":
-        from ltlplan.world.models import unicycle_controls
-
-        extra["unicycle"] = unicycle_controls(robot, result.states, result.inputs)
-    P = result.states[:, list(robot.position)]
-    eps = geometry_tolerance(world)  # the labels as the verifier reads them
-    return answer(
-        SAT,
-        len(cells_) - 1,
-        loop=loop,
-        cells=tuple(cells_),
-        labels=tuple(world.labels_at(p, tol=eps) for p in P),
-        states=result.states,
-        inputs=result.inputs,
-        extra=extra,
-    )
-
-
 def _dynamics(robot) -> dict:
     d = {"A": np.asarray(robot.A), "B": np.asarray(robot.B), "position": tuple(robot.position)}
     if getattr(robot, "dt", None) is not None:
         d["dt"] = float(robot.dt)  # the plan's time stamps t_k = k·dt
     return d
-
-
-def _check_atoms(formula: Formula, world) -> None:
-    unknown = sorted(atoms(formula) - set(world.regions))
-    if unknown:
-        names = ", ".join(sorted(world.regions)) or "none"
-        raise SpecError(
-            f"{', '.join(repr(a) for a in unknown)} {'is not a region' if len(unknown) == 1 else 'are not regions'}"
-            f" of the world {world.source or ''} (its regions: {names})".replace("  ", " ")
-        )
-
-
-def _initial_cells(world, graph, *, exact: bool = False) -> tuple[list[int], frozenset[str] | None]:
-    """The cells that may hold step 0, and the letter of step 0 when no cell carries x0's labels (:func:`_holders`).
-
-    ``exact=True`` (LTLf, whose emptiness check reads letters off cells)
-    refuses the case where the letter must be fixed.
-    """
-    robot = world.robot
-    p0 = np.asarray(robot.x0, float)[list(robot.position)]
-    cands, letter = _holders(world, graph, p0)
-    if cands and (letter is None or not exact):
-        return cands, letter
-    here = world.labels_at(p0, tol=geometry_tolerance(world))
-    raise WorldError(
-        f"the start position {tuple(float(x) for x in p0)} lies on the boundary of regions "
-        f"{sorted(here)} where no cell carries exactly these labels; move x0 into a region's interior or out of it",
-        source=world.source,
-        path="robot.x0",
-    )

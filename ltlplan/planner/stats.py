@@ -1,0 +1,163 @@
+"""What one planner run did: :class:`PlanStats`, frozen, with its plan-file form.
+
+The planner counts into a :class:`Tally` while it runs (the one mutable
+record of a run, private to :mod:`ltlplan.planner.search`) and freezes it into
+the :class:`PlanStats` of the :class:`~ltlplan.planner.plan.Plan` it returns.
+In a plan file the stats are one flat JSON object (:meth:`PlanStats.as_dict`,
+read back by :meth:`PlanStats.from_dict`): the field names below, the LP solves
+by purpose as ``lp_calls_<purpose>`` next to the numerical events, and the
+quality measures by name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+
+def _frozen_map(d: Mapping | None) -> Mapping:
+    return MappingProxyType(dict(d or {}))
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """The counts and times of one run of :func:`ltlplan.plan`.
+
+    * the search: ``mode`` (``"first"`` or ``"shortest"``), ``end`` (``"stay"``
+      or ``"free"``), the abstraction's ``cells`` and ``edges``;
+      ``iterations`` (SAT models checked), ``sat_calls``, ``lp_calls``,
+      ``clauses_learned``, ``verification_failures`` (feasible LPs whose
+      trajectory failed exact verification, with their messages);
+    * the bounds: ``lower_bound`` — every bound below it is proven to have no
+      plan (0: none proven); ``first_horizon`` and ``time_first_plan_s`` — the
+      bound and time of the first verified plan of the first mode's timing
+      search (before shortening), ``timing_visits`` its cell visits;
+    * the answer's reason: ``stopped_in`` (an ``unknown``: ``"automaton"``,
+      ``"sat"``, ``"lp"``, ``"timing"`` or ``"max_horizon"``),
+      ``unsat_reason`` and a few ``unsat_lemmas`` in words (an ``unsat``);
+    * seconds: ``time_abstraction_s``, ``time_automaton_s``, ``time_sat_s``,
+      ``time_lp_s``, ``time_verify_s``, ``time_timing_s``, ``time_total_s``;
+    * ``lp``: the LP solves by purpose (``lp_calls_check``, ``lp_calls_core``,
+      ...) and numerical events (fallbacks, time limits) by name;
+    * ``quality``: the returned plan's measures (effort, energy, path length,
+      duration, clearance; :mod:`ltlplan.planner.quality`) and the objective
+      step (``objective``, ``objective_status``).
+    """
+
+    mode: str | None = None
+    end: str | None = None
+    cells: int | None = None
+    edges: int | None = None
+    iterations: int = 0
+    sat_calls: int = 0
+    lp_calls: int = 0
+    clauses_learned: int = 0
+    closure_lemmas_shifted: int = 0
+    verification_failures: int = 0
+    verification_messages: tuple[str, ...] = ()
+    lower_bound: int = 0
+    first_horizon: int | None = None
+    time_first_plan_s: float | None = None
+    timing_visits: int | None = None
+    stopped_in: str | None = None
+    unsat_reason: str | None = None
+    unsat_lemmas: tuple[str, ...] = ()
+    time_abstraction_s: float = 0.0
+    time_automaton_s: float = 0.0
+    time_sat_s: float = 0.0
+    time_lp_s: float = 0.0
+    time_verify_s: float = 0.0
+    time_timing_s: float | None = None
+    time_total_s: float = 0.0
+    lp: Mapping[str, int] = field(default_factory=dict)
+    quality: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "verification_messages", tuple(self.verification_messages))
+        object.__setattr__(self, "unsat_lemmas", tuple(self.unsat_lemmas))
+        object.__setattr__(self, "lp", _frozen_map(self.lp))
+        object.__setattr__(self, "quality", _frozen_map(self.quality))
+
+    def __reduce__(self):  # the read-only mappings do not pickle; rebuild from plain dicts
+        return (PlanStats, tuple(dict(v) if isinstance(v, MappingProxyType) else v
+                                 for v in (getattr(self, f.name) for f in dataclasses.fields(self))))
+
+    def as_dict(self) -> dict:
+        """The flat JSON object of a plan file (fields that are None or empty are left out)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            if f.name in ("lp", "quality"):
+                continue
+            v = getattr(self, f.name)
+            if v is None or (isinstance(v, tuple) and not v):
+                continue
+            out[f.name] = list(v) if isinstance(v, tuple) else v
+        out.update(self.lp)
+        out.update(self.quality)
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PlanStats":
+        """The stats of a plan file: the named fields, :data:`QUALITY_KEYS` into ``quality``, the rest into ``lp``."""
+        names = {f.name for f in dataclasses.fields(cls)} - {"lp", "quality"}
+        known = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k in names}
+        quality = {k: v for k, v in d.items() if k in QUALITY_KEYS}
+        lp = {k: v for k, v in d.items() if k not in names and k not in QUALITY_KEYS}
+        return cls(**known, lp=lp, quality=quality)
+
+
+#: The names :mod:`ltlplan.planner.quality` reports (its measures and the objective step).
+QUALITY_KEYS = frozenset({
+    "effort", "energy", "path_length", "duration", "min_clearance", "min_clearance_free_space",
+    "min_clearance_regions", "min_clearance_note", "objective", "objective_status", "clearance_margin",
+    "time_objective_s",
+})
+
+
+@dataclass
+class Tally:
+    """The planner's running counts (mutable by design; frozen into :class:`PlanStats` at the answer)."""
+
+    started: float = field(default_factory=time.perf_counter)
+    mode: str | None = None
+    end: str | None = None
+    cells: int | None = None
+    edges: int | None = None
+    iterations: int = 0
+    sat_calls: int = 0
+    lp_calls: int = 0
+    clauses_learned: int = 0
+    closure_lemmas_shifted: int = 0
+    verification_failures: int = 0
+    verification_messages: list[str] = field(default_factory=list)
+    lower_bound: int = 0
+    first_horizon: int | None = None
+    time_first_plan_s: float | None = None
+    timing_visits: int | None = None
+    stopped_in: str | None = None
+    unsat_reason: str | None = None
+    unsat_lemmas: list[str] = field(default_factory=list)
+    time_abstraction_s: float = 0.0
+    time_automaton_s: float = 0.0
+    time_sat_s: float = 0.0
+    time_lp_s: float = 0.0
+    time_verify_s: float = 0.0
+    time_timing_s: float | None = None
+    quality: dict[str, Any] = field(default_factory=dict)
+
+    def elapsed(self) -> float:
+        """Seconds since the run started."""
+        return time.perf_counter() - self.started
+
+    def failed_verification(self, message: str) -> None:
+        """Count a feasible LP whose trajectory failed exact verification (a numerical defect, never reported)."""
+        self.verification_failures += 1
+        self.verification_messages.append(message)
+
+    def freeze(self, lp: Mapping[str, int] | None = None) -> PlanStats:
+        """The :class:`PlanStats` of the run so far, with the LP layer's counts ``lp``."""
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(PlanStats) if f.name not in ("lp", "time_total_s")}
+        return PlanStats(**values, lp=lp or {}, time_total_s=self.elapsed())
