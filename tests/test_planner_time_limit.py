@@ -27,8 +27,10 @@ def test_an_lp_cut_by_the_deadline_gives_unknown(monkeypatch):
         return real(*args, **kw)
 
     monkeypatch.setattr(search, "explain", explain)
-    # With X the timing search does not apply: only the exact search, whose LP the deadline cuts.
-    plan = ltlplan.plan(world, "X F goal", timeout=60)
+    # The shortest mode's exact search, whose LP the deadline cuts (the timing search is switched off: it
+    # would find the plan first).
+    monkeypatch.setattr(search._Run, "timing_applies", lambda self: False)
+    plan = ltlplan.plan(world, "X F goal", timeout=60, mode="shortest")
     assert plan.status == "unknown" and calls["explain"] == 3
     assert plan.stats.stopped_in == "lp"
     assert plan.states is None or len(plan.states) == 0

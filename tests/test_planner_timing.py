@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from pathlib import Path
@@ -16,7 +17,7 @@ from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formu
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.errors import LtlplanError
 from ltlplan.planner import timing as T
-from ltlplan.planner.start import initial_cells as _initial_cells
+from ltlplan.planner.start import initial_cells
 from ltlplan.spec import parse
 from ltlplan.world import World
 
@@ -35,7 +36,7 @@ def setup(world_dict, spec):
     graph = abstract(world)
     cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
     adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    witness = graph_satisfiable(adjacency, [c.labels for c in cells], _initial_cells(world, graph)[0], parse(spec))
+    witness = graph_satisfiable(adjacency, [c.labels for c in cells], initial_cells(world, graph)[0], parse(spec))
     n = np.asarray(world.robot.A).shape[0]
     problem = ContinuousProblem.build(world.robot, graph, formulation=formulation_for(n))
     visits, loop_visit = T.collapse(witness.cells, witness.loop)
@@ -226,3 +227,62 @@ def test_expand_realises_the_visit_word_and_collapse_inverts_it(run):
     assert got == want[: len(got)] and len(got) >= len(visits)
     lap = cells[loop:K]  # every lap spends d_i samples in visit i
     assert len(lap) == sum(durations[j:])
+
+
+# -- formulas with X: the timing search with the word check (ltlplan.planner.search._Run.word_check)
+
+
+def test_the_word_check_follows_the_semantics_of_a_formula_with_x():
+    import ltlplan.planner.search as search
+    from ltlplan.spec import holds_finite, holds_lasso
+
+    world = World.from_dict(WALL)
+    run = search._Run(world, "F goal & G(goal -> X !goal)", mode="first", timeout=30, free_end=False,
+                      samples_only=False, semantics="ltl", objective="effort", graph=None)
+    assert search._Run(world, "F goal", mode="first", timeout=30, free_end=False, samples_only=False,
+                       semantics="ltl", objective="effort", graph=None).word_check({}) is None  # no X: no check
+    goal = next(i for i, c in enumerate(run.cells) if "goal" in c.labels)
+    other = next(i for i, c in enumerate(run.cells) if "goal" not in c.labels)
+    admissible = run.word_check({})
+    f = run.formula
+    for cells, loop in [((other, goal, other, other), 2), ((other, goal, goal, other, other), 3),
+                        ((other, goal, other), None), ((other, other, goal), None)]:
+        word = [run.cells[c].labels for c in cells]
+        K = len(cells) - 1
+        expected = holds_lasso(f, word[:K], loop) if loop is not None else holds_lasso(f, word, K)
+        assert admissible(cells, loop) == expected
+    assert admissible((other, goal, other, other), 2) and not admissible((other, goal, goal, other, other), 3)
+    assert not admissible((other, other, goal), None)  # staying in goal forever repeats goal
+    free = search._Run(world, "F goal & G(goal -> X !goal)", mode="first", timeout=30, free_end=True,
+                       samples_only=False, semantics="ltl", objective="effort", graph=None).word_check({})
+    assert free((other, other, goal), None) == holds_finite(f, [run.cells[c].labels for c in (other, other, goal)])
+    # A fixed letter (step 0 on a boundary) replaces the cell's labels.
+    assert not run.word_check({1: frozenset({"goal"})})((other, other, goal, other, other), 3)
+
+
+@pytest.mark.parametrize("spec", ["fair_visit", "prompt_reaction", "ordered_patrolling"])
+def test_formulas_with_x_get_a_timed_plan_when_its_word_satisfies_them(spec):
+    import ltlplan
+    from ltlplan.planner import verify_plan
+    from ltlplan.spec import parse_file
+    from ltlplan.world import load_world
+
+    world = load_world(ROOMS)
+    formula = parse_file(ROOMS.parents[1] / f"{spec}.ltl")
+    p = ltlplan.plan(world, formula, timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, formula).ok
+    assert p.stats.first_horizon is not None and p.stats.iterations == 0  # the timing search's plan, no SAT search
+
+
+def test_a_timing_whose_word_breaks_the_formula_is_never_returned():
+    # goal visited for one sample at a time and never stayed in: a timing that lingers in goal is refused,
+    # and whatever the planner returns satisfies the formula (verified).
+    import ltlplan
+    from ltlplan.planner import verify_plan
+
+    world = World.from_dict(WALL)
+    formula = parse("G F goal & G(goal -> X !goal)")
+    p = ltlplan.plan(world, formula, timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, formula).ok
+    runs = [sum(1 for _ in g) for k, g in itertools.groupby(p.labels) if "goal" in k]
+    assert max(runs) == 1

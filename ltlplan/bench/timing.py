@@ -28,7 +28,7 @@ from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.planner import timing as T
-from ltlplan.planner.start import initial_cells as _initial_cells
+from ltlplan.planner.start import initial_cells
 from ltlplan.spec import parse
 
 #: Seconds each retime may take before it counts as a timeout.
@@ -63,7 +63,7 @@ def witness_visits(world, spec: str):
     cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
     adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
     labels = [c.labels for c in cells]
-    wit = graph_satisfiable(adjacency, labels, _initial_cells(world, graph)[0], parse(spec))
+    wit = graph_satisfiable(adjacency, labels, initial_cells(world, graph)[0], parse(spec))
     visits, loop_visit = T.collapse(wit.cells, wit.loop)
     if spec == "F goal":  # the witness loops in the goal; the plan need only get there
         loop_visit = None

@@ -4,7 +4,7 @@
 
     G := ABSTRACT(world)                              # convex cells, adjacency
     if no run of G satisfies φ: return unsat          # exact: product with a Büchi automaton
-    if φ has no X:                                    # the first mode (the default)
+    if not LTLf:                                      # the first mode (the default)
         time the witness's visits with the LP; if that verifies: return it (shortened)
     for K = 0, 1, 2, ... (up to max_horizon if given): # the exact search, within the time limit
         while (ρ := DIS-PLAN(G, φ, K)) exists:         # a SAT model: cells c_0..c_K (+ loop)
@@ -43,7 +43,7 @@ from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import collapse, compress, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
-from ltlplan.spec import atoms, parse
+from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
 
 EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
@@ -220,8 +220,31 @@ class _Run:
         self.problem.set_deadline(self.deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
 
     def timing_applies(self) -> bool:
-        """Whether the first mode's timing search is sound here: LTL (not LTLf) without ``X``."""
-        return not self.ltlf and stutter_invariant(self.formula)
+        """Whether the first mode's timing search runs: LTL, not LTLf (whose finite runs the timing does not model)."""
+        return not self.ltlf
+
+    def word_check(self, letters: dict[int, frozenset[str]]):
+        """None for a formula without ``X``; else the check that a timed candidate's word satisfies it.
+
+        Without ``X`` every timing of the witness's visits has the witness's
+        word up to stuttering, so it satisfies the formula.  With ``X`` (many
+        such formulas are stutter-invariant all the same, e.g. ``G(a & X !a ->
+        X(!a U b))``, but not all: ``G(a -> X b)``) each timing's word is
+        checked with the semantics the verifier uses — on the cells' labels,
+        step 0 and the forced steps with their fixed letters — before its LP.
+        """
+        if stutter_invariant(self.formula):
+            return None
+        formula, labels, free_end = self.formula, self.labels, self.free_end
+
+        def admissible(cells, loop) -> bool:
+            word = [letters.get(t, labels[c]) for t, c in enumerate(cells)]
+            K = len(cells) - 1
+            if loop is not None:
+                return holds_lasso(formula, word[:K], loop)
+            return holds_finite(formula, word) if free_end else holds_lasso(formula, word, K)
+
+        return admissible
 
     def timed_plan(self, witness, *, max_horizon=None) -> Plan | None:
         """The witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
@@ -233,6 +256,7 @@ class _Run:
         limit.  None when no timing was found (the exact search takes over).
         """
         tally, problem = self.tally, self.problem
+        admissible = self.word_check(self.letters())
         visits, loop_visit = collapse(witness.cells, witness.loop)
         shapes = []
         if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
@@ -241,7 +265,7 @@ class _Run:
         t0, calls0 = tally.elapsed(), problem.stats.calls
         try:
             for shape in shapes:
-                timing = retime(problem, visits, deadline=self.deadline, **shape,
+                timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, **shape,
                                 **({} if max_horizon is None else {"max_total": max_horizon + 1}))
                 if timing is None:
                     continue
@@ -251,7 +275,8 @@ class _Run:
                 # plan found in 0.4 s is not held back for seconds of shortening (maze4 at dt 0.5 under load:
                 # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
                 budget = max(SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)
-                timing = compress(problem, timing, deadline=min(self.deadline, time.perf_counter() + budget))
+                timing = compress(problem, timing, deadline=min(self.deadline, time.perf_counter() + budget),
+                                  admissible=admissible)
                 if max_horizon is not None and timing.K > max_horizon:
                     continue
                 found = self.verified(timing.cells, timing.loop, timing.result)
@@ -269,10 +294,8 @@ class _Run:
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
         tally, problem = self.tally, self.problem
-        forced, letters = forced_cells(self.world, self.graph, problem.dynamics)
-        if self.start_letter is not None:
-            letters[0] = self.start_letter
-        encoder = self.encoder(encoding, letters)
+        forced = forced_cells(self.world, self.graph, problem.dynamics)[0]
+        encoder = self.encoder(encoding, self.letters())
         restricted: set[int] = set()
         store = LemmaStore()
         K = 0
@@ -346,6 +369,13 @@ class _Run:
                 tally.clauses_learned += store.learn(enc, lemma, K)
 
     # -- pieces
+
+    def letters(self) -> dict[int, frozenset[str]]:
+        """The fixed letters of step 0 and the forced steps whose position no cell's labels match."""
+        letters = forced_cells(self.world, self.graph, self.problem.dynamics)[1]
+        if self.start_letter is not None:
+            letters[0] = self.start_letter
+        return letters
 
     def encoder(self, encoding: str, letters: dict[int, frozenset[str]]):
         """DIS-PLAN's encoder: reach-avoid when the formula has that shape, LTLf, or the BMC of LTL.

@@ -66,7 +66,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -352,6 +352,7 @@ def retime(
     max_total: int = MAX_TOTAL,
     max_rounds: int = 200,
     locate: str = "visit",
+    admissible: Callable[[tuple[int, ...], int | None], bool] | None = None,
 ) -> Timing | None:
     """A feasible timing of ``visits`` (``loop_visit`` as in the module docstring), or None if it gives up.
 
@@ -371,6 +372,12 @@ def retime(
     LP to tell an entry from an overshoot; measured cheaper) or ``"step"``
     (:func:`~ltlplan.continuous.explain.earliest_infeasible_prefix`, the exact
     step, ~log2(K) LPs).
+
+    ``admissible(cells, loop)``, when given, must accept a candidate before
+    its LP is solved (the planner's word check for a formula with ``X``,
+    whose truth may depend on the durations); a candidate it refuses ends the
+    search (None): the repairs only know how to add time, not how to satisfy
+    the formula.
     """
     if locate not in ("visit", "step"):
         raise ValueError(f"timing: locate must be 'visit' or 'step', not {locate!r}")
@@ -397,6 +404,8 @@ def retime(
         for _ in range(max_rounds):
             clock.check()
             cells, loop = expand(visits, d, loop_visit, rest=rest)
+            if admissible is not None and not admissible(cells, loop):
+                return None
             solver = Solver.of(problem, cells, loop)
             if locate == "step":
                 k = earliest_infeasible_prefix(solver, purpose="timing")
@@ -443,6 +452,7 @@ def compress(
     passes: int = 1,
     scale: bool = True,
     rel_tol: float = 0.2,
+    admissible: Callable[[tuple[int, ...], int | None], bool] | None = None,
 ) -> Timing:
     """A feasible timing of the same visits with at most as many samples as ``timing`` (anytime).
 
@@ -453,7 +463,8 @@ def compress(
     cheaper bisection).  Every trial is one :func:`check` (so every improvement
     comes with its trajectory) and the last feasible one is returned.  Stops early, returning the best so far, when ``deadline``
     passes or after ``max_lps`` LPs; never raises for lack of time.  Visits in
-    ``fixed`` keep their durations.
+    ``fixed`` keep their durations; a timing that ``admissible(cells, loop)``
+    refuses counts as infeasible (no LP is solved for it).
     """
     t0, calls0 = time.perf_counter(), problem.stats.calls
     visits, loop_visit, rest = timing.visits, timing.loop_visit, timing.rest
@@ -469,6 +480,8 @@ def compress(
         try:
             clock.check()
             cells, loop = expand(visits, d, loop_visit, rest=rest)
+            if admissible is not None and not admissible(cells, loop):
+                return False
             lps += 1
             result = check(problem, cells, loop, solver=Solver.of(problem, cells, loop))
         except TimeLimitReached:
