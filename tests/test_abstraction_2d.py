@@ -225,14 +225,14 @@ def area_within(geom, convex: np.ndarray) -> float:
 
 
 def cell_polygons(G):
-    return [Polygon(G.nodes[i]["cell"].vertices) for i in range(G.number_of_nodes())]
+    return [Polygon(c.vertices) for c in G.cells]
 
 
 def check_cells(world, d, free, G) -> None:
     scale = world.scale
     eps_area = 1e-9 * max(free.area, 1.0)
     polys = cell_polygons(G)
-    cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
+    cells = G.cells
     assert [c.id for c in cells] == list(range(len(cells)))
     # Convex, counter-clockwise, canonical H-representation matching the vertices.
     for c, P in zip(cells, polys):
@@ -267,21 +267,22 @@ def check_cells(world, d, free, G) -> None:
             else:
                 assert inside <= eps_area
     # Adjacency: symmetric by construction (undirected); exactly the pairs sharing boundary of positive length.
+    shared = {e: (facet, m) for e, facet, m in zip(G.edges, G.facets, G.measures)}
     for i, j in zip(left.tolist(), right.tolist()):
         if i >= j:
             continue
         exact = polys[i].boundary.intersection(polys[j].boundary).length
         near = shared_length(cells[i].vertices, cells[j].vertices, 1e-11 * scale)
-        if G.has_edge(i, j):
-            m = G.edges[i, j]["measure"]
+        if (i, j) in shared:
+            facet, m = shared[i, j]
             assert m > 0 and abs(near - m) <= 1e-7 * scale, (i, j, near, m)
-            for p in G.edges[i, j]["facet"]:
+            for p in facet:
                 assert polys[i].exterior.distance(Point(p)) <= 1e-7 * scale
                 assert polys[j].exterior.distance(Point(p)) <= 1e-7 * scale
         else:
             assert exact <= 1e-9 * scale, (i, j, exact)
     for i, j in G.edges:
-        assert i in G[j] and j in G[i]
+        assert i in G.neighbors(j) and j in G.neighbors(i)
         assert polys[i].distance(polys[j]) <= 1e-9 * scale
 
 
@@ -289,7 +290,7 @@ def check_cells(world, d, free, G) -> None:
 def test_random_worlds_are_decomposed_exactly(case):
     world, d, free = case
     G = abstract(world)
-    assert G.graph["world"] is world and G.graph["time_s"] >= 0
+    assert G.world is world and G.time_s >= 0
     check_cells(world, d, free, G)
 
 
@@ -299,7 +300,7 @@ def test_locate_finds_exactly_the_cells_covering_a_point(case, fractions):
     G = abstract(world)
     polys = cell_polygons(G)
     x0, y0, x1, y1 = free.bounds
-    cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
+    cells = G.cells
     for fx, fy in fractions:
         p = (x0 + fx * (x1 - x0), y0 + fy * (y1 - y0))
         got = locate(G, p, tol=1e-9)
@@ -348,7 +349,7 @@ def check_coarse(world, G) -> None:
     at most 2r - h + 1 pieces (each kept diagonal is essential at a reflex end, each reflex
     vertex makes at most two essential)."""
     faces = free_faces(world)
-    cells = [G.nodes[i]["cell"] for i in G.nodes]
+    cells = G.cells
     for f in faces:
         inside = sum(1 for c in cells if f.polygon.covers(Point(c.center)))
         r, h = reflex_count(f.polygon), len(f.polygon.interiors)
@@ -366,17 +367,17 @@ def test_maze_family_is_coarse():
         world = World.from_dict(maze(k))
         G = abstract(world)
         check_coarse(world, G)
-        assert nx.is_connected(G)
+        assert nx.is_connected(G.to_networkx())
 
 
 def test_cells_json_format():
     world = World.from_dict(maze(2))
     G = abstract(world)
     out = cells_to_json(G)
-    assert out["stats"]["cells"] == G.number_of_nodes() == len(out["cells"])
-    assert out["stats"]["edges"] == G.number_of_edges()
+    assert out["stats"]["cells"] == len(G.cells) == len(out["cells"])
+    assert out["stats"]["edges"] == len(G.edges)
     for entry in out["cells"]:
-        c = G.nodes[entry["id"]]["cell"]
+        c = G.cells[entry["id"]]
         assert np.allclose(entry["vertices"], c.vertices)
         assert np.allclose(entry["halfspaces"]["A"], c.A) and np.allclose(entry["halfspaces"]["b"], c.b)
         assert entry["labels"] == sorted(c.labels)
@@ -449,7 +450,7 @@ def test_cell_along_a_nearly_coincident_edge_lies_in_free_space():
     pocket = Polygon([(1.0119047619047619, 1.5952380952380953), (5.0, 0.0), (3.819930823486936, 1.4747528367317473)])
     hits = locate(G, pocket.centroid.coords[0])
     assert len(hits) == 1
-    assert area_within(pocket, G.nodes[hits[0]]["cell"].vertices) >= pocket.area * (1 - 1e-9)
+    assert area_within(pocket, G.cells[hits[0]].vertices) >= pocket.area * (1 - 1e-9)
 
 
 @given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40)), min_size=3, max_size=8),

@@ -114,7 +114,8 @@ def overlap(lo1, hi1, lo2, hi2) -> np.ndarray:
 def test_box_worlds_are_decomposed_exactly(case):
     world, obstacles, regions, free_volume = case
     G = abstract(world)
-    cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
+    cells = G.cells
+    shared_piece = {e: (facet, m) for e, facet, m in zip(G.edges, G.facets, G.measures)}
     boxes = [as_box(c) for c in cells]
     eps = 1e-9 * 1000.0
     vols = [float(np.prod(hi - lo)) for lo, hi in boxes]
@@ -143,16 +144,16 @@ def test_box_worlds_are_decomposed_exactly(case):
                 others = [k for k in range(3) if k != a]
                 shared = max(shared, float(np.prod(ov[others])))
         if shared > 0:
-            assert G.has_edge(i, j), (i, j, shared)
-            assert abs(G.edges[i, j]["measure"] - shared) <= 1e-9 * max(shared, 1.0)
+            assert (i, j) in shared_piece, (i, j, shared)
+            F, m = shared_piece[i, j]
+            assert abs(m - shared) <= 1e-9 * max(shared, 1.0)
             # the facet is the shared rectangle, its vertices in boundary order (Newell's vector area)
-            F = G.edges[i, j]["facet"]
             vector_area = 0.5 * np.linalg.norm(np.sum(np.cross(F, np.roll(F, -1, axis=0)), axis=0))
             assert abs(vector_area - shared) <= 1e-9 * max(shared, 1.0)
             for lo, hi in (boxes[i], boxes[j]):
                 assert np.all((F >= lo - 1e-9) & (F <= hi + 1e-9))
         else:
-            assert not G.has_edge(i, j), (i, j)
+            assert (i, j) not in shared_piece, (i, j)
     # every point of the free space is located in a cell containing it
     for c in cells:
         assert c.id in locate(G, c.center)
@@ -293,7 +294,8 @@ def shared_area(c1, c2) -> float:
 def test_polytope_worlds_are_decomposed_exactly(case):
     world, H, R, free, _ = case
     G = abstract(world)
-    cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
+    cells = G.cells
+    measures = dict(zip(G.edges, G.measures))
     vols = [ConvexHull(c.vertices).volume for c in cells]
     assert abs(sum(vols) - free) <= 1e-7 * free
     tol = 1e-9 * world.scale  # the abstraction snaps cuts within this (documented)
@@ -317,10 +319,10 @@ def test_polytope_worlds_are_decomposed_exactly(case):
         assert lp_depth(cells[i].A, cells[i].b, cells[j].A, cells[j].b) <= 1e-7, (i, j)
         area = shared_area(cells[i], cells[j])
         if area > 1e-6:
-            assert G.has_edge(i, j), (i, j, area)
-            assert abs(G.edges[i, j]["measure"] - area) <= 1e-6 * max(1.0, area)
+            assert (i, j) in measures, (i, j, area)
+            assert abs(measures[i, j] - area) <= 1e-6 * max(1.0, area)
         elif area == 0.0:
-            assert not G.has_edge(i, j), (i, j, area)
+            assert (i, j) not in measures, (i, j, area)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -328,7 +330,7 @@ def test_random_box_scenario_cells_are_boxes_and_cover_the_free_volume(seed):
     d = boxes_3d(15, seed=seed)
     world = World.from_dict(d)
     G = abstract(world)
-    boxes = [as_box(G.nodes[i]["cell"]) for i in G.nodes]
+    boxes = [as_box(c) for c in G.cells]
     # free volume by coordinate compression (grid cells between all distinct coordinates)
     obs = np.array([o["box"] for o in d["obstacles"]])  # (n, 3, 2)
     axes = [np.unique(np.clip(np.r_[0.0, 20.0, obs[:, a, :].ravel()], 0.0, 20.0)) for a in range(3)]
@@ -373,11 +375,11 @@ def test_near_degenerate_worlds_stay_sane(case):
     for k in range(1, len(H) + 1):
         for subset in itertools.combinations(H, k):
             free += (-1) ** k * intersection_volume([W, *subset])
-    cells = [G.nodes[i]["cell"] for i in G.nodes]
+    cells = G.cells
     assert abs(sum(ConvexHull(c.vertices).volume for c in cells) - free) <= 1e-6 * free
     tol = 1e-9 * world.scale
     for c in cells:
         assert len(c.vertices) >= 4
         assert np.all(c.A @ c.vertices.T <= c.b[:, None] + tol)
-    for i, j, data in G.edges(data=True):
-        assert data["measure"] > 0 and len(data["facet"]) >= 3
+    for facet, measure in zip(G.facets, G.measures):
+        assert measure > 0 and len(facet) >= 3

@@ -198,7 +198,7 @@ def test_venn_world_realises_every_valuation_of_four_atoms():
     seen = {world.labels_at((s * (c + 0.5), s * (r + 0.5))) for c in range(4) for r in range(4)}
     assert len(seen) == 16
     cells = ltlplan.abstract(world)
-    labels = {cells.nodes[i]["cell"].labels for i in cells.nodes}
+    labels = set(cells.labels)
     assert len(labels) == 16
     assert world.labels_at(world.robot.x0[:2]) == frozenset()
 

@@ -32,8 +32,8 @@ def test_the_patrol_world_has_two_rooms_joined_by_one_door():
     assert w.obstacle_hit((5.0, 2.0), (15.0, 2.0)) is not None and w.obstacle_hit((5.0, 8.0), (15.0, 8.0)) is not None
     assert w.obstacle_hit((5.0, 5.0), (15.0, 5.0)) is None
     g = abstract(w)
-    left = {i for i in g.nodes if g.nodes[i]["cell"].contains((2.0, 5.0))}
-    right = {i for i in g.nodes if g.nodes[i]["cell"].contains((18.5, 5.0))}
+    left = {c.id for c in g.cells if c.contains((2.0, 5.0))}
+    right = {c.id for c in g.cells if c.contains((18.5, 5.0))}
     assert left and right and not left & right
 
 

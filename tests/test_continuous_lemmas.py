@@ -222,8 +222,8 @@ def test_lemmas_on_an_abstraction_against_the_oracle():
     })
     G = abstract(world)
     problem = ContinuousProblem.build(world.robot, G)
-    starts = tuple(i for i in G.nodes if G.nodes[i]["cell"].contains(world.robot.p0, 1e-9))
-    cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
+    starts = tuple(c.id for c in G.cells if c.contains(world.robot.p0, 1e-9))
+    cells = list(G.cells)
     audit = Audit(world.robot, cells, list(G.edges), starts, 4, problem.margin)
     infeasible = audit.infeasible()
     assert infeasible and audit.feasible()

@@ -33,9 +33,7 @@ def setup(world_dict, spec):
     """``(problem, visits, loop_visit)`` of the collapsed product witness of ``spec``."""
     world = World.from_dict(world_dict)
     graph = abstract(world)
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    witness = graph_satisfiable(adjacency, [c.labels for c in cells], _initial_cells(world, graph)[0], parse(spec))
+    witness = graph_satisfiable(graph.adjacency, graph.labels, _initial_cells(world, graph)[0], parse(spec))
     n = np.asarray(world.robot.A).shape[0]
     problem = ContinuousProblem.build(world.robot, graph, formulation=formulation_for(n))
     visits, loop_visit = T.collapse(witness.cells, witness.loop)

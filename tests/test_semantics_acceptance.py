@@ -70,7 +70,7 @@ def shared_face_point():
     """The midpoint of a face shared by two free cells with the same labels (no real boundary there)."""
     G = abstract(World.from_dict({**ROOM, "robot": robot_at("single_integrator", [1, 1])}))
     for i, j in sorted(G.edges):
-        ci, cj = G.nodes[i]["cell"], G.nodes[j]["cell"]
+        ci, cj = G.cells[i], G.cells[j]
         if ci.labels != cj.labels:
             continue
         common = [v for v in ci.vertices if cj.contains(v, 1e-9)]
@@ -132,9 +132,9 @@ def test_the_starts_are_on_the_boundaries_they_name():
         assert world.obstacle_hit(q, q) == "block"
     G = abstract(world)
     p = shared_face_point()
-    holders = [i for i in G.nodes if G.nodes[i]["cell"].contains(p, 1e-9)]
-    assert len(holders) == 2 and len({G.nodes[i]["cell"].labels for i in holders}) == 1
-    assert world.labels_at(p) == G.nodes[holders[0]]["cell"].labels  # on no region boundary
+    holders = [c.id for c in G.cells if c.contains(p, 1e-9)]
+    assert len(holders) == 2 and len({G.cells[i].labels for i in holders}) == 1
+    assert world.labels_at(p) == G.cells[holders[0]].labels  # on no region boundary
 
 
 def test_start_on_the_corner_shared_by_two_regions():

@@ -38,11 +38,11 @@ def test_bundled_mazes_are_the_generator_output():
 
 def start_cells(world, G):
     here = world.labels_at(world.robot.p0)
-    return [c for c in locate(G, world.robot.p0) if G.nodes[c]["cell"].labels == here]
+    return [c for c in locate(G, world.robot.p0) if G.cells[c].labels == here]
 
 
 def reachable(G, sources, allowed=lambda c: True) -> set[int]:
-    H = G.subgraph([c for c in G.nodes if allowed(G.nodes[c]["cell"])])
+    H = G.to_networkx().subgraph([c.id for c in G.cells if allowed(c)])
     out = set()
     for s in sources:
         if s in H:
@@ -61,27 +61,27 @@ def test_rooms_world():
     safe = reachable(G, start, lambda c: "hazard" not in c.labels)
     everything = reachable(G, start)
     for name in world.regions:
-        carriers = {c for c in G.nodes if name in G.nodes[c]["cell"].labels}
+        carriers = {c for c in range(len(G.cells)) if name in G.cells[c].labels}
         assert carriers & everything, f"{name} unreachable"
         if name != "hazard":
             assert carriers & safe, f"{name} unreachable while avoiding hazard"
     # door is a doorway: outside every room, adjacent to r1 and r2 cells, and removing it
     # leaves r1 and r2 connected only through the other rooms
-    door = {c for c in G.nodes if "door" in G.nodes[c]["cell"].labels}
+    door = {c for c in range(len(G.cells)) if "door" in G.cells[c].labels}
     rooms = {"r1", "r2", "r3", "r4"}
-    assert all(not (G.nodes[c]["cell"].labels & rooms) for c in door)
-    nbr_labels = set().union(*(G.nodes[n]["cell"].labels for c in door for n in G.neighbors(c)))
+    assert all(not (G.cells[c].labels & rooms) for c in door)
+    nbr_labels = set().union(*(G.cells[n].labels for c in door for n in G.neighbors(c)))
     assert {"r1", "r2"} <= nbr_labels
     r1r2 = reachable(G, start, lambda c: c.labels & {"r1", "r2", "door"} and "r3" not in c.labels and "r4" not in c.labels)
     without_door = reachable(G, start, lambda c: c.labels & {"r1", "r2"} and "door" not in c.labels)
-    assert any("r2" in G.nodes[c]["cell"].labels for c in r1r2)
-    assert not any("r2" in G.nodes[c]["cell"].labels for c in without_door)
+    assert any("r2" in G.cells[c].labels for c in r1r2)
+    assert not any("r2" in G.cells[c].labels for c in without_door)
 
 
 def test_walled_goal_is_unreachable():
     world = load_world(WORLDS / "walled.json")
     G = abstract(world)
-    goal = {c for c in G.nodes if "goal" in G.nodes[c]["cell"].labels}
+    goal = {c for c in range(len(G.cells)) if "goal" in G.cells[c].labels}
     assert goal and not (goal & reachable(G, start_cells(world, G)))
 
 
@@ -91,7 +91,7 @@ def test_room3d_world():
     kinds = {o.kind for o in world.obstacles}
     assert {"box", "halfspaces", "vertices"} <= kinds
     G = abstract(world)
-    goal = {c for c in G.nodes if "goal" in G.nodes[c]["cell"].labels}
+    goal = {c for c in range(len(G.cells)) if "goal" in G.cells[c].labels}
     assert goal & reachable(G, start_cells(world, G))
     assert "home" in world.labels_at(world.robot.p0)
 
@@ -100,7 +100,7 @@ def test_unicycle_world():
     world = load_world(WORLDS / "unicycle.json")
     assert world.robot.model == "unicycle" and world.robot.unicycle_x0 is not None
     G = abstract(world)
-    goal = {c for c in G.nodes if "goal" in G.nodes[c]["cell"].labels}
+    goal = {c for c in range(len(G.cells)) if "goal" in G.cells[c].labels}
     assert goal & reachable(G, start_cells(world, G))
 
 
@@ -122,7 +122,7 @@ def test_maze_generator(k):
     goal = world.regions["goal"]
     assert goal.bounds[0][0] > MAZE_SIZE / 2 and goal.bounds[0][1] > MAZE_SIZE / 2  # top right
     G = abstract(world)
-    gcells = {c for c in G.nodes if "goal" in G.nodes[c]["cell"].labels}
+    gcells = {c for c in range(len(G.cells)) if "goal" in G.cells[c].labels}
     assert gcells & reachable(G, start_cells(world, G))
     for model in ("single_integrator", "unicycle"):
         assert World.from_dict(maze(k, model=model)).robot.model == model

@@ -48,7 +48,7 @@ class _Facets:
     def __init__(self, polys: list[Polytope], tol: float) -> None:
         self.polys = polys
         self.tol = tol
-        self._cache: dict[tuple[int, int], object] = {}
+        self._prepared_facets: dict[tuple[int, int], object] = {}
 
     def _points(self, c: int, r: int) -> np.ndarray:
         P = self.polys[c]
@@ -56,7 +56,7 @@ class _Facets:
 
     def _prepared(self, c: int, r: int):
         key = (c, r)
-        got = self._cache.get(key)
+        got = self._prepared_facets.get(key)
         if got is None:
             n = self.polys[c].A[r]
             F = self._points(c, r)
@@ -66,7 +66,7 @@ class _Facets:
             else:
                 k = int(np.argmax(np.abs(n)))
                 got = _ccw(F[:, [c2 for c2 in range(3) if c2 != k]].tolist()) if len(F) >= 3 else []
-            self._cache[key] = got
+            self._prepared_facets[key] = got
         return got
 
     def intersect(self, p: int, r: int, q: int, s: int) -> tuple[np.ndarray, float] | None:

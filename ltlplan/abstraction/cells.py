@@ -1,8 +1,8 @@
 """Convex cells of the free space and the cell adjacency graph.
 
-The abstraction (``ltlplan.abstraction``) turns a world into a networkx graph
-whose nodes are integer cell ids ``0..N-1`` with the :class:`Cell` as node data
-(``G.nodes[i]["cell"]``).  Two cells are adjacent iff they share a boundary
+The abstraction (``ltlplan.abstraction``) turns a world into a
+:class:`~ltlplan.abstraction.graph.CellGraph` whose ``cells[i]`` is the
+:class:`Cell` with id i.  Two cells are adjacent iff they share a boundary
 piece of dimension w-1 and positive measure (the seed's footnote 1).
 """
 
@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ltlplan.world.convex import measure
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,8 +50,6 @@ class Cell:
     @property
     def measure(self) -> float:
         """The cell's area (2D) or volume (3D)."""
-        from ltlplan.world.convex import measure
-
         return measure(self.vertices)
 
     def contains(self, p, tol: float = 1e-9) -> bool:

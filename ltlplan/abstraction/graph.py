@@ -1,11 +1,15 @@
-"""The cell graph: ``abstract(world)``, point location and the cells-file format.
+"""The cell graph: the frozen :class:`CellGraph`, ``abstract(world)`` that builds it, the cells file.
 
-``abstract`` returns a networkx graph with nodes ``0..N-1`` carrying their
-:class:`~ltlplan.abstraction.cells.Cell` (``G.nodes[i]["cell"]``, ``cell.id == i``),
-edges carrying the shared boundary piece (``"facet"``: its vertices,
-``"measure"``: its length in 2D, area in 3D), and ``G.graph["world"]``,
-``G.graph["time_s"]``.  Cells are numbered by their centres, bottom to top
-(then left to right), so pictures read naturally.
+A :class:`CellGraph` holds the cells ``cells[i]`` (``cells[i].id == i``), the
+adjacent pairs ``edges[k] = (i, j)`` with ``i < j``, and for each edge the
+shared boundary piece (``facets[k]``: its vertices) and its size
+(``measures[k]``: length in 2D, area in 3D).  It is immutable: tuples and
+read-only arrays, with the neighbour lists and the stacked rows of
+:meth:`CellGraph.locate` derived once when it is made.
+:meth:`CellGraph.to_networkx` gives the same graph as a networkx ``Graph``
+(nodes carry ``"cell"``, edges ``"facet"`` and ``"measure"``, and
+``G.graph["world"]``, ``G.graph["time_s"]``).  Cells are numbered by their
+centres, bottom to top (then left to right), so pictures read naturally.
 
 Tolerances are relative to the workspace diagonal: 2D works on a snapping
 grid of about 1e-12 of it (:mod:`ltlplan.abstraction.decompose2d`), 3D snaps
@@ -16,9 +20,10 @@ cuts within ``RELATIVE_TOLERANCE`` = 1e-9 of it
 from __future__ import annotations
 
 import time
-import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 
 from ltlplan.abstraction import decompose2d, decompose3d
@@ -26,11 +31,129 @@ from ltlplan.abstraction.adjacency import adjacent_pairs
 from ltlplan.abstraction.cells import Cell
 from ltlplan.world.convex import Polytope
 
+if TYPE_CHECKING:
+    from ltlplan.world.world import World
+
 #: The abstraction's length tolerance as a fraction of the workspace diagonal.
 RELATIVE_TOLERANCE = 1e-9
 
 
-def abstract(world) -> nx.Graph:
+
+@dataclass(frozen=True, eq=False)
+class CellGraph:
+    """The cells of a world's free space and their adjacency: the abstraction's output, immutable.
+
+    ``cells[i]`` is the :class:`Cell` with id i; ``edges`` are the adjacent
+    pairs ``(i, j)``, ``i < j``, each once, in the order the abstraction found
+    them; ``facets[k]`` (vertices of the shared boundary piece) and
+    ``measures[k]`` (its length in 2D, area in 3D) belong to ``edges[k]``.
+    ``world`` is the world it was made from (None for cells given by hand),
+    ``time_s`` how long that took.  Derived on construction:
+    ``adjacency[i]``, the neighbours of i in edge order (what
+    ``networkx.Graph.neighbors`` lists for the same edges).
+    """
+
+    cells: tuple[Cell, ...]
+    edges: tuple[tuple[int, int], ...]
+    facets: tuple[np.ndarray, ...]
+    measures: tuple[float, ...]
+    world: World | None = None
+    time_s: float = 0.0
+    adjacency: tuple[tuple[int, ...], ...] = field(init=False, repr=False)
+    # A, b of all cells stacked, and where each cell's rows start: one product locates a point.
+    _rows: tuple[np.ndarray, np.ndarray, np.ndarray] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        cells = tuple(self.cells)
+        n = len(cells)
+        for i, c in enumerate(cells):
+            if not isinstance(c, Cell):
+                raise TypeError(f"cells[{i}] is not a Cell: {c!r}")
+            if c.id != i:
+                raise ValueError(f"cells[{i}] has id {c.id}; ids must be 0..N-1 in order")
+        edges = tuple((int(i), int(j)) for i, j in self.edges)
+        if len(set(edges)) != len(edges):
+            raise ValueError("an edge is listed twice")
+        for i, j in edges:
+            if not 0 <= i < j < n:
+                raise ValueError(f"edge ({i}, {j}) is not a pair i < j of cell ids in 0..{n - 1}")
+        if not len(self.facets) == len(self.measures) == len(edges):
+            raise ValueError(f"{len(edges)} edges, {len(self.facets)} facets and {len(self.measures)} measures")
+        neighbours: list[list[int]] = [[] for _ in range(n)]
+        for i, j in edges:
+            neighbours[i].append(j)
+            neighbours[j].append(i)
+        object.__setattr__(self, "cells", cells)
+        object.__setattr__(self, "edges", edges)
+        object.__setattr__(self, "facets", tuple(_frozen(f) for f in self.facets))
+        object.__setattr__(self, "measures", tuple(float(m) for m in self.measures))
+        object.__setattr__(self, "time_s", float(self.time_s))
+        object.__setattr__(self, "adjacency", tuple(tuple(a) for a in neighbours))
+        object.__setattr__(self, "_rows", _stacked_rows(cells))
+
+    def __len__(self) -> int:
+        """N, the number of cells."""
+        return len(self.cells)
+
+    @property
+    def labels(self) -> tuple[frozenset[str], ...]:
+        """``labels[i]``: the regions cell i lies in."""
+        return tuple(c.labels for c in self.cells)
+
+    def neighbors(self, i: int) -> tuple[int, ...]:
+        """The cells adjacent to cell i."""
+        return self.adjacency[i]
+
+    def locate(self, p, *, tol: float = 1e-9) -> list[int]:
+        """All cells whose closed polytope grown by ``tol`` contains p (``A p <= b + tol``), in id order."""
+        A, b, starts = self._rows
+        if not len(starts):
+            return []
+        worst = np.maximum.reduceat(A @ np.asarray(p, dtype=float) - b, starts)
+        return np.flatnonzero(worst <= tol).tolist()
+
+    def to_networkx(self):
+        """The same graph as a ``networkx.Graph``: nodes ``0..N-1`` with ``"cell"``, edges with ``"facet"``, ``"measure"``.
+
+        ``G.graph`` holds ``"world"`` and ``"time_s"``.  Edges are added in
+        :attr:`edges` order, so ``G.neighbors(i)`` lists :attr:`adjacency` ``[i]``.
+        """
+        import networkx as nx  # only for users who want it: the library itself does not need networkx
+
+        G = nx.Graph()
+        G.graph["world"] = self.world
+        for cell in self.cells:
+            G.add_node(cell.id, cell=cell)
+        for (i, j), facet, measure in zip(self.edges, self.facets, self.measures):
+            G.add_edge(i, j, facet=facet, measure=measure)
+        G.graph["time_s"] = self.time_s
+        return G
+
+    @classmethod
+    def from_networkx(cls, G) -> "CellGraph":
+        """The cell graph of a networkx graph in the form :meth:`to_networkx` makes (edges in G's order)."""
+        cells = tuple(G.nodes[i]["cell"] for i in range(G.number_of_nodes()))
+        edges, facets, measures = [], [], []
+        for i, j, data in G.edges(data=True):
+            edges.append((min(i, j), max(i, j)))
+            facets.append(data.get("facet", np.zeros((0, cells[i].dim))))
+            measures.append(data.get("measure", 0.0))
+        return cls(cells, tuple(edges), tuple(facets), tuple(measures), world=G.graph.get("world"),
+                   time_s=G.graph.get("time_s", 0.0))
+
+
+def _stacked_rows(cells: Sequence[Cell]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, b, starts)``: every cell's rows stacked, and the index of each cell's first row."""
+    if not cells:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=int)
+    A = _frozen(np.vstack([c.A for c in cells]))
+    b = _frozen(np.concatenate([c.b for c in cells]))
+    starts = np.cumsum([0] + [len(c.b) for c in cells[:-1]])
+    starts.setflags(write=False)
+    return A, b, starts
+
+
+def abstract(world) -> CellGraph:
     """Decompose the free space of ``world`` into convex label-pure cells and their adjacency graph."""
     start = time.perf_counter()
     tol = RELATIVE_TOLERANCE * world.scale
@@ -38,14 +161,8 @@ def abstract(world) -> nx.Graph:
         cells, edges = _cells_2d(world, tol)
     else:
         cells, edges = _cells_3d(world, tol)
-    G = nx.Graph()
-    G.graph["world"] = world
-    for cell in cells:
-        G.add_node(cell.id, cell=cell)
-    for i, j, facet, measure in edges:
-        G.add_edge(i, j, facet=_frozen(facet), measure=float(measure))
-    G.graph["time_s"] = time.perf_counter() - start
-    return G
+    return CellGraph(tuple(cells), tuple((i, j) for i, j, _, _ in edges), tuple(f for _, _, f, _ in edges),
+                     tuple(m for _, _, _, m in edges), world=world, time_s=time.perf_counter() - start)
 
 
 def _frozen(a) -> np.ndarray:
@@ -110,50 +227,31 @@ def _numbered(polys: list[Polytope], labels: list[frozenset[str]], tol: float, e
 # ---------------------------------------------------------------------------
 # Point location
 
-_ROWS: "weakref.WeakKeyDictionary[nx.Graph, tuple]" = weakref.WeakKeyDictionary()
 
-
-def _stacked_rows(G: nx.Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    got = _ROWS.get(G)
-    if got is None:
-        cells = [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
-        A = np.vstack([c.A for c in cells])
-        b = np.concatenate([c.b for c in cells])
-        starts = np.cumsum([0] + [len(c.b) for c in cells[:-1]])
-        got = (A, b, starts)
-        _ROWS[G] = got
-    return got
-
-
-def locate(G: nx.Graph, p, *, tol: float = 1e-9) -> list[int]:
-    """All cells whose closed polytope grown by ``tol`` contains p (``A p <= b + tol``), in id order."""
-    if G.number_of_nodes() == 0:
-        return []
-    A, b, starts = _stacked_rows(G)
-    worst = np.maximum.reduceat(A @ np.asarray(p, dtype=float) - b, starts)
-    return np.flatnonzero(worst <= tol).tolist()
+def locate(graph: CellGraph, p, *, tol: float = 1e-9) -> list[int]:
+    """All cells of ``graph`` whose closed polytope grown by ``tol`` contains p: :meth:`CellGraph.locate`."""
+    return graph.locate(p, tol=tol)
 
 
 # ---------------------------------------------------------------------------
 # The cells file
 
 
-def cells_to_json(G: nx.Graph) -> dict:
+def cells_to_json(graph: CellGraph) -> dict:
     """The cells-file form of a cell graph (see ``docs/world-format.md``, "The cells file")."""
     cells = []
-    for i in range(G.number_of_nodes()):
-        c: Cell = G.nodes[i]["cell"]
+    for c in graph.cells:
         cells.append(
             {
                 "id": c.id,
                 "vertices": c.vertices.tolist(),
                 "halfspaces": {"A": c.A.tolist(), "b": c.b.tolist()},
                 "labels": sorted(c.labels),
-                "neighbors": sorted(int(j) for j in G.neighbors(i)),
+                "neighbors": sorted(graph.neighbors(c.id)),
             }
         )
-    stats = {"cells": G.number_of_nodes(), "edges": G.number_of_edges(), "time_s": float(G.graph.get("time_s", 0.0))}
+    stats = {"cells": len(graph.cells), "edges": len(graph.edges), "time_s": graph.time_s}
     return {"cells": cells, "stats": stats}
 
 
-__all__ = ["abstract", "locate", "cells_to_json", "RELATIVE_TOLERANCE"]
+__all__ = ["CellGraph", "abstract", "locate", "cells_to_json", "RELATIVE_TOLERANCE"]

@@ -38,8 +38,8 @@ def timed(world: World, repeat: int) -> dict:
         G = abstract(world)
         walls.append(time.perf_counter() - w0)
         cpus.append(time.process_time() - c0)
-    return {"wall": statistics.median(walls), "cpu": statistics.median(cpus), "cells": G.number_of_nodes(),
-            "edges": G.number_of_edges()}
+    return {"wall": statistics.median(walls), "cpu": statistics.median(cpus), "cells": len(G.cells),
+            "edges": len(G.edges)}
 
 
 def reflex_vertices(face) -> int:
@@ -66,7 +66,7 @@ def maze_counts(k: int) -> dict:
         dec = decompose2d.decompose(world, order=order)
         out[order] = len(dec.pieces)
         out["triangles"] = dec.triangles
-    out["cells"] = abstract(world).number_of_nodes()
+    out["cells"] = len(abstract(world).cells)
     return out
 
 
@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         bound = sum(math.ceil(reflex_vertices(f.polygon) / 2) + 1 for f in faces)
         counts = {o: decompose2d.decompose(world, order=o) for o in ("longest", "shortest", "given")}
         print(f"| {n} | {counts['longest'].triangles} | {len(counts['longest'].pieces)} | {len(counts['shortest'].pieces)} | "
-              f"{len(counts['given'].pieces)} | {abstract(world).number_of_nodes()} | {bound} |")
+              f"{len(counts['given'].pieces)} | {len(abstract(world).cells)} | {bound} |")
 
     print("\n3D (cutting, then greedy merging):\n")
     print("| boxes | pieces after cutting | cells after merging |")

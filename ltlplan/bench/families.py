@@ -901,8 +901,7 @@ def world_quotient(world, graph) -> Quotient:
     from ltlplan.abstraction import locate
     from ltlplan.planner.verify import GEOMETRY_TOLERANCE
 
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
+    cells, adjacency = graph.cells, graph.adjacency
     x0 = np.asarray(world.robot.x0, float)[list(world.robot.position)]
     here = world.labels_at(x0, tol=GEOMETRY_TOLERANCE)
     initial = [c for c in locate(graph, x0, tol=GEOMETRY_TOLERANCE) if cells[c].labels == here]

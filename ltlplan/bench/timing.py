@@ -60,9 +60,7 @@ def instances(quick: bool = False):
 def witness_visits(world, spec: str):
     """``(problem, visits, loop_visit)``: the problem and the collapsed product witness."""
     graph = abstract(world)
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    labels = [c.labels for c in cells]
+    adjacency, labels = graph.adjacency, graph.labels
     wit = graph_satisfiable(adjacency, labels, _initial_cells(world, graph)[0], parse(spec))
     visits, loop_visit = T.collapse(wit.cells, wit.loop)
     if spec == "F goal":  # the witness loops in the goal; the plan need only get there

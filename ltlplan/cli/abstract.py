@@ -42,12 +42,12 @@ def run(args) -> int:
 
 def summary(graph) -> str:
     """A few lines about a cell graph: counts, time, cells per label set."""
-    world = graph.graph["world"]
-    n, e = graph.number_of_nodes(), graph.number_of_edges()
+    world = graph.world
+    n, e = len(graph.cells), len(graph.edges)
     no, nr = len(world.obstacles), len(world.regions)
     lines = [f"{world.source or 'world'}: {world.dim}D, {no} obstacle{'s' if no != 1 else ''}, {nr} region{'s' if nr != 1 else ''}",
-             f"cells: {n}   adjacencies: {e}   time: {graph.graph['time_s'] * 1000:.1f} ms"]
+             f"cells: {n}   adjacencies: {e}   time: {graph.time_s * 1000:.1f} ms"]
     for name in world.regions:
-        ids = [i for i in graph.nodes if name in graph.nodes[i]["cell"].labels]
+        ids = [c.id for c in graph.cells if name in c.labels]
         lines.append(f"  {name}: {len(ids)} cell{'s' if len(ids) != 1 else ''} {ids if len(ids) <= 12 else ''}".rstrip())
     return "\n".join(lines)

@@ -2,7 +2,7 @@
 
 ::
 
-    problem = ContinuousProblem.build(robot, cells)          # once per run (or a networkx cell graph)
+    problem = ContinuousProblem.build(robot, cells)          # once per run (or the CellGraph of abstract())
     result = check(problem, cells_0_to_K, loop)               # LpResult: feasible, states, inputs
     lemmas = explain(problem, cells_0_to_K, loop, method="core")   # sound clauses over (step, cell)
     problem.set_deadline(time.perf_counter() + 10)   # later solves raise TimeLimitReached past it

@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ltlplan.abstraction.cells import Cell
+from ltlplan.abstraction.graph import CellGraph
 from ltlplan.continuous.dynamics import Dynamics
 from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
 from ltlplan.errors import warn
@@ -146,8 +147,7 @@ class ContinuousProblem:
         """Build the problem for ``robot`` (any object with the :class:`Dynamics` attributes) over ``cells``.
 
         ``cells`` is a sequence of :class:`Cell` (``cells[i].id == i``) or a
-        networkx graph whose nodes ``0..N-1`` carry ``"cell"`` data (its edges
-        are then the adjacency).  ``adjacency`` (edge pairs ``(i, j)``)
+        :class:`~ltlplan.abstraction.CellGraph` (its edges are then the adjacency).  ``adjacency`` (edge pairs ``(i, j)``)
         restricts the moves to those pairs; without it every pair of cells with
         a common hyperplane row is allowed and prepared.  ``atoms`` (the
         formula's atoms; None: every label) decides which faces are label
@@ -155,12 +155,12 @@ class ContinuousProblem:
         so with a plain list of cells every row gets the margin.
         """
         measures = None
-        if hasattr(cells, "nodes") and hasattr(cells, "edges"):
+        if isinstance(cells, CellGraph):
             graph = cells
-            cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-            measures = {(min(i, j), max(i, j)): float(d.get("measure", 0.0)) for i, j, d in graph.edges(data=True)}
+            cells = graph.cells
+            measures = dict(zip(graph.edges, graph.measures))
             if adjacency is None:
-                adjacency = list(graph.edges)
+                adjacency = graph.edges
         cells = tuple(cells)
         dyn = Dynamics.from_robot(robot)
         if solver not in SOLVERS:

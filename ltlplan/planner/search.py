@@ -116,7 +116,8 @@ def plan(
     ``max_horizon`` limits the bound K; by default only ``timeout`` (seconds,
     wall clock) ends the search.  With ``timeout=math.inf`` give a
     ``max_horizon``, or a mission the dynamics cannot fly may run forever.
-    ``graph`` may pass a precomputed abstraction of ``world``; ``progress`` is
+    ``graph`` may pass a precomputed abstraction of ``world`` (a
+    :class:`~ltlplan.abstraction.CellGraph`); ``progress`` is
     called with a small status dict at each new bound.
 
     ``semantics="ltlf"`` reads the spec over finite runs (LTLf: the mission ends
@@ -160,12 +161,10 @@ def plan(
     if graph is None:
         graph = abstract(world)
     stats.time_abstraction_s = time.perf_counter() - t
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    labels = [c.labels for c in cells]
+    cells, adjacency, labels = graph.cells, graph.adjacency, graph.labels
     robot = world.robot
     initial, start_letter = _initial_cells(world, graph, exact=ltlf)
-    stats.extra.update(cells=len(cells), edges=graph.number_of_edges())
+    stats.extra.update(cells=len(cells), edges=len(graph.edges))
 
     problem = None
 
@@ -417,7 +416,7 @@ def _holders(world, graph, p) -> tuple[list[int], frozenset[str] | None]:
     eps = geometry_tolerance(world)
     here = world.labels_at(p, tol=eps)
     holders = locate(graph, p, tol=eps)
-    exact = [c for c in holders if graph.nodes[c]["cell"].labels == here]
+    exact = [c for c in holders if graph.cells[c].labels == here]
     return (exact, None) if exact else (list(holders), here)
 
 

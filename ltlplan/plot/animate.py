@@ -155,7 +155,7 @@ def animate_plan(plan, world, path: str, *, graph=None, substeps: int = 4, loop_
         from ltlplan.abstraction import abstract
 
         graph = abstract(world)
-    cells = {i: graph.nodes[i]["cell"] for i in graph.nodes}
+    cells = graph.cells
     robot, dim = world.robot, world.dim
     frames = frame_schedule(plan, substeps=substeps, loop_repeats=loop_repeats)
     points = np.array([position_at(plan, robot, f.step, f.s) for f in frames])

@@ -112,7 +112,7 @@ def draw_cells(ax, graph, *, ids: bool = True, edges: bool = True) -> None:
     An adjacency edge is drawn from one cell centre through the midpoint of the
     shared boundary piece to the other centre.
     """
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
+    cells = graph.cells
     if not cells:
         return
     three = cells[0].dim == 3
@@ -129,8 +129,8 @@ def draw_cells(ax, graph, *, ids: bool = True, edges: bool = True) -> None:
             V = np.vstack([c.vertices, c.vertices[:1]])
             ax.plot(V[:, 0], V[:, 1], color=CELL_COLOUR, lw=0.6, alpha=0.8, zorder=3, label="cells" if k == 0 else None)
     if edges:
-        for n, (i, j, data) in enumerate(graph.edges(data=True)):
-            mid = np.asarray(data["facet"]).mean(axis=0)
+        for n, ((i, j), facet) in enumerate(zip(graph.edges, graph.facets)):
+            mid = facet.mean(axis=0)
             path = np.array([cells[i].center, mid, cells[j].center])
             ax.plot(*path.T, color=EDGE_COLOUR, lw=0.6, ls=":", zorder=4, label="adjacency" if n == 0 else None)
     if ids:
@@ -146,12 +146,12 @@ def plot_cells(graph, path: str, *, title: str | None = None, ids: bool = True, 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    world = graph.graph["world"]
+    world = graph.world
     fig = plt.figure(figsize=(8, 7.5))
     ax = fig.add_subplot(111, projection="3d" if world.dim == 3 else None)
     draw_world(ax, world)
     draw_cells(ax, graph, ids=ids, edges=edges)
-    n, e = graph.number_of_nodes(), graph.number_of_edges()
+    n, e = len(graph.cells), len(graph.edges)
     ax.set_title(title or f"{world.source or 'world'}: {n} cells, {e} adjacencies", fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
     fig.savefig(path, dpi=120, bbox_inches="tight")

@@ -54,11 +54,8 @@ class OracleResult:
 
 
 def cells_of(cells_or_graph) -> list:
-    """The cells indexed by id, from a list of cells or an abstraction graph (node data ``"cell"``)."""
-    if hasattr(cells_or_graph, "nodes"):
-        G = cells_or_graph
-        return [G.nodes[i]["cell"] for i in range(G.number_of_nodes())]
-    return list(cells_or_graph)
+    """The cells indexed by id, from a list of cells or a :class:`~ltlplan.abstraction.CellGraph`."""
+    return list(getattr(cells_or_graph, "cells", cells_or_graph))
 
 
 def edges_of(cells_or_graph, edges=None) -> list[tuple[int, int]]:

@@ -38,11 +38,11 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, linprog, milp
 
+from ltlplan.abstraction import CellGraph
 from ltlplan.bench.peers.problem import LinearRobot, PeerResult
 from ltlplan.bench.peers.verify import GEOMETRY_TOLERANCE, check_reach, first_goal_step
 from ltlplan.errors import SolverError
@@ -97,11 +97,10 @@ def _rows_not_implied(A, b, vertices, margin: float) -> _Rows:
     return _Rows(Ak, bk)
 
 
-def _cell_graph(graph: nx.Graph, margin: float) -> _CellGraph:
-    ids = tuple(sorted(graph.nodes))
-    index = {node: k for k, node in enumerate(ids)}
-    cells = tuple(graph.nodes[node]["cell"] for node in ids)
-    neighbours = tuple(tuple(sorted(index[v] for v in graph.neighbors(node) if v != node)) for node in ids)
+def _cell_graph(graph: CellGraph, margin: float) -> _CellGraph:
+    cells = graph.cells
+    ids = tuple(range(len(cells)))
+    neighbours = tuple(tuple(sorted(graph.neighbors(i))) for i in ids)
     seg_from, seg_to = {}, {}
     for i, nbrs in enumerate(neighbours):
         for j in nbrs:
@@ -194,9 +193,9 @@ def _add_dynamics(rows: _Builder, robot: LinearRobot, K: int, xcol, ucol) -> Non
             rows.add(cols, vals, 0.0, 0.0)
 
 
-def default_margin(graph: nx.Graph) -> float:
+def default_margin(graph: CellGraph) -> float:
     """The MILP's margin δ for the cells of ``graph`` (see :data:`RELATIVE_MARGIN`)."""
-    scale = max(float(np.abs(graph.nodes[v]["cell"].vertices).max()) for v in graph.nodes)
+    scale = max(float(np.abs(c.vertices).max()) for c in graph.cells)
     return max(MARGIN_FLOOR, RELATIVE_MARGIN * max(1.0, scale))
 
 
@@ -397,7 +396,7 @@ def _reach_lower_bound(cg: _CellGraph, robot: LinearRobot, goal_cells, K0: int, 
 
 def solve_milp(
     world,
-    graph: nx.Graph,
+    graph: CellGraph,
     *,
     goal: str = "goal",
     avoid: str | None = None,
