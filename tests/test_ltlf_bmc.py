@@ -9,7 +9,7 @@ import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
-from ltlplan.discrete.bmc import Candidate
+from ltlplan.discrete import Candidate
 from ltlplan.discrete.ltlf import (
     FiniteWitness,
     LtlfEncoder,

@@ -1,10 +1,7 @@
 """DIS-PLAN: bounded model checking of an LTL formula over the cell graph, with SAT.
 
-The transition system is plain data: nodes ``0..N-1`` (the cells), an undirected
-adjacency, the label set of each node and the nodes allowed at step 0.  A path of
-bound K is ``c_0 .. c_K`` with ``c_{t+1} ∈ adj(c_t) ∪ {c_t}`` (staying put is always
-allowed).  The encoder finds paths of an exact bound whose trace satisfies the
-formula, as one of two witness shapes:
+The encoder finds paths of the cell graph (:mod:`ltlplan.discrete.paths`) of an
+exact bound whose trace satisfies the formula, as one of two witness shapes:
 
 * a *lasso* with loop ``l`` (``0 <= l < K``): ``c_K = c_l``, judged on the infinite
   word ``w_0 .. w_{K-1} (w_l .. w_{K-1})^ω`` (``w_t`` = labels of ``c_t``);
@@ -18,19 +15,11 @@ Encoding
 --------
 The encoding is the linear one of Biere, Heljanko, Junttila, Latvala, Schuppan
 ("Linear Encodings of Bounded LTL Model Checking", LMCS 2006), made incremental
-in the manner of Heljanko, Junttila, Latvala (CAV 2005): every variable below
-except the few *bound-K* ones is shared by all bounds, and the bound-K clauses
-are guarded by an activation literal ``act_K`` assumed only while solving K.
+in the manner of Heljanko, Junttila, Latvala (CAV 2005) on top of the path
+variables ``c_{t,i}``, the bound counter ``G_t`` and the activation literals
+``act_K`` of :mod:`ltlplan.discrete.incremental`.  Atoms (permanent, per step t)::
 
-Path (permanent, per step t)::
-
-    exactly one of c_{t,0} .. c_{t,N-1}            (ALO clause + AMO, pairwise or ladder)
-    c_{t,i} → ⋁_{j ∈ adj(i) ∪ {i}} c_{t+1,j}       (moves; and the mirror image backwards)
-    ¬c_{0,i}                 for i ∉ initial
     p_t ↔ ⋁_{i : p ∈ labels(i)} c_{t,i}            (one variable per atom and step)
-
-Bound counter: ``G_t`` reads "the bound is larger than t", ``G_t → G_{t-1}``;
-``act_K → G_{K-1} ∧ ¬G_K``, so at most one ``act_K`` can be true.
 
 Formula (f in NNF, one variable ``[ψ]_i`` per subformula ψ and position i).  Every
 subformula occurs positively, so only the direction "variable → meaning" is
@@ -82,18 +71,10 @@ bound's own clauses): the encoding of bound K is linear in K.
 
 from __future__ import annotations
 
-import operator
-import random
-import threading
-import time
-from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass
 
-from pysat.card import CardEnc, EncType
-from pysat.formula import IDPool
-from pysat.solvers import Solver, SolverNames
+from __future__ import annotations
 
-from ltlplan.errors import TimeLimitReached
+from ltlplan.discrete.incremental import PathEncoder
 from ltlplan.spec.formula import (
     Always,
     And,
@@ -111,388 +92,7 @@ from ltlplan.spec.formula import (
 )
 from ltlplan.spec.transform import nnf
 
-#: The SAT back end used unless told otherwise (measured in docs/design-discrete.md).
-DEFAULT_SOLVER = "glucose4"
 WITNESSES = ("both", "lasso", "loopfree")
-#: Up to this many cells, at-most-one is pairwise (no auxiliary variables); above, a ladder.
-PAIRWISE_MAX = 6
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """A discrete plan: cells ``c_0 .. c_K`` and the loop index of a lasso (or None).
-
-    For a lasso ``cells[K] == cells[loop]`` and the infinite run is
-    ``cells[:K]`` followed by ``cells[loop:K]`` forever.
-    """
-
-    cells: tuple[int, ...]
-    loop: int | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "cells", tuple(int(c) for c in self.cells))
-        if not self.cells:
-            raise ValueError("a candidate needs at least one cell")
-        if self.loop is not None:
-            k = len(self.cells) - 1
-            if not 0 <= self.loop < k:
-                raise ValueError(f"loop must be in 0..{k - 1} for a lasso of bound {k}, got {self.loop}")
-            if self.cells[k] != self.cells[self.loop]:
-                raise ValueError(f"a lasso must close: cells[{k}] = {self.cells[k]} != cells[{self.loop}]")
-
-    @property
-    def bound(self) -> int:
-        """K, the index of the last cell."""
-        return len(self.cells) - 1
-
-
-@dataclass(frozen=True)
-class TransitionSystem:
-    """The validated cell graph: ``moves[i]`` = neighbours of i plus i itself, sorted."""
-
-    moves: tuple[tuple[int, ...], ...]
-    labels: tuple[frozenset[str], ...]
-    initial: tuple[int, ...]
-
-    @property
-    def size(self) -> int:
-        return len(self.moves)
-
-
-def transition_system(
-    adjacency: Sequence[Collection[int]], labels: Sequence[Collection[str]], initial: Collection[int]
-) -> TransitionSystem:
-    """Check and freeze the plain-data graph; raise ValueError on inconsistent data."""
-    n = len(adjacency)
-    if len(labels) != n:
-        raise ValueError(f"{len(labels)} label sets for {n} nodes")
-    if n == 0:
-        raise ValueError("the graph has no nodes")
-    neigh = []
-    for i, adj in enumerate(adjacency):
-        nodes = set()
-        for j in adj:
-            jj = _integer(j)
-            if jj is None or not 0 <= jj < n:
-                raise ValueError(f"node {i}: neighbour {j!r} is not a node id in 0..{n - 1}")
-            nodes.add(jj)
-        neigh.append(nodes)
-    for i, nodes in enumerate(neigh):
-        for j in nodes:
-            if i not in neigh[j]:
-                raise ValueError(f"adjacency is not symmetric: {j} is a neighbour of {i} but not the converse")
-    init = set()
-    for i in initial:
-        ii = _integer(i)
-        if ii is None or not 0 <= ii < n:
-            raise ValueError(f"initial node {i!r} is not a node id in 0..{n - 1}")
-        init.add(ii)
-    return TransitionSystem(
-        moves=tuple(tuple(sorted(nodes | {i})) for i, nodes in enumerate(neigh)),
-        labels=tuple(frozenset(lab) for lab in labels),
-        initial=tuple(sorted(init)),
-    )
-
-
-def _integer(x) -> int | None:
-    """x as an int if it is an integer (Python or numpy, not bool), else None."""
-    if isinstance(x, bool):
-        return None
-    try:
-        return operator.index(x)
-    except TypeError:
-        return None
-
-
-class PathEncoder:
-    """The machinery every DIS-PLAN encoding shares: paths, bounds, lemmas, solving.
-
-    Subclasses add the specification: ``_extend_to(K)`` for what positions 0..K
-    need (permanent), ``_bound_clauses(K, act)`` for bound K's own clauses,
-    ``_loop_of(K, model)`` to decode and ``_loop_block(K, loop)`` to block a loop.
-    """
-
-    def __init__(
-        self,
-        adjacency: Sequence[Collection[int]],
-        labels: Sequence[Collection[str]],
-        initial: Collection[int],
-        *,
-        solver: str = DEFAULT_SOLVER,
-        letters: Mapping[int, Collection[str]] | None = None,
-    ) -> None:
-        if not hasattr(SolverNames, solver):
-            raise ValueError(f"unknown SAT solver {solver!r}")
-        self.system = transition_system(adjacency, labels, initial)
-        #: Steps whose letter is fixed by the start (x0's closed labels, and those of the positions
-        #: the dynamics force) instead of read off the cell: a start on the corner of two regions.
-        self.letters = {int(t): frozenset(v) for t, v in (letters or {}).items()}
-        self.solver_name = solver
-        self._pool = IDPool()
-        self._solver: Solver | None = Solver(name=solver)
-        self._clauses = 0
-        self._lemmas = 0
-        self._cells: list[tuple[int, ...]] = []  # step -> variables c_{t,0..N-1}
-        self._more: list[int] = []  # step t -> G_t, "the bound is larger than t"
-        self._act: dict[int, int] = {}  # bound -> activation literal
-        self._cell_step: dict[int, int] = {}  # cell variable -> its step
-        self._bound_size: dict[int, dict[str, int]] = {}
-        self._calls = 0
-        self._time = 0.0
-        self._rng: random.Random | None = None
-        self.top = self._new("true")
-        self._solver.add_clause([self.top])
-        self._clauses += 1
-
-    # -- context manager ---------------------------------------------------------------
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Delete the SAT solver (idempotent)."""
-        if self._solver is not None:
-            self._solver.delete()
-            self._solver = None
-
-    # -- low level ----------------------------------------------------------------------
-
-    def _new(self, *key) -> int:
-        return self._pool.id(key)
-
-    def _add(self, clause: Sequence[int]) -> None:
-        """Add a clause, dropping false constants; a clause with a true constant is skipped."""
-        if self._solver is None:
-            raise ValueError("the encoder is closed")
-        top = self.top
-        if top in clause:
-            return
-        clause = [lit for lit in clause if lit != -top] or [-top]
-        self._solver.add_clause(list(clause))
-        self._clauses += 1
-
-    def _exactly_one(self, lits: list[int]) -> None:
-        self._add(lits)
-        if len(lits) <= PAIRWISE_MAX:
-            for a in range(len(lits)):
-                for b in range(a + 1, len(lits)):
-                    self._add([-lits[a], -lits[b]])
-        else:
-            for clause in CardEnc.atmost(lits, 1, vpool=self._pool, encoding=EncType.ladder).clauses:
-                self._add(clause)
-
-    # -- path ------------------------------------------------------------------------------
-
-    def _ensure_step(self, t: int) -> None:
-        """Create the cell variables and path constraints of steps up to t."""
-        sysm = self.system
-        while len(self._cells) <= t:
-            s = len(self._cells)
-            row = tuple(self._new("c", s, i) for i in range(sysm.size))
-            self._cells.append(row)
-            for v in row:
-                self._cell_step[v] = s
-            self._exactly_one(list(row))
-            if s == 0:
-                allowed = set(sysm.initial)
-                for i, v in enumerate(row):
-                    if i not in allowed:
-                        self._add([-v])
-            else:
-                prev = self._cells[s - 1]
-                for i, moves in enumerate(sysm.moves):
-                    self._add([-prev[i]] + [row[j] for j in moves])
-                    self._add([-row[i]] + [prev[j] for j in moves])  # symmetric moves: redundant, propagates
-            more = self._new("more", s)
-            self._more.append(more)
-            if s > 0:
-                self._add([-more, self._more[s - 1]])
-            if self._rng is not None:
-                self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row])
-
-    def _ensure_bound(self, bound: int) -> int:
-        """Build everything bound K needs; return its activation literal."""
-        if _integer(bound) is None or bound < 0:
-            raise ValueError(f"a bound is an integer >= 0, got {bound!r}")
-        bound = _integer(bound)
-        act = self._act.get(bound)
-        if act is not None:
-            return act
-        self._ensure_step(bound)
-        self._extend_to(bound)
-        act = self._new("act", bound)
-        self._act[bound] = act
-        self._add([-act, -self._more[bound]])
-        if bound > 0:
-            self._add([-act, self._more[bound - 1]])
-        self._bound_clauses(bound, act)
-        self._bound_size[bound] = {"variables": self._pool.top, "clauses": self._clauses}
-        return act
-
-    def _check_lits(self, lits: Sequence[int]) -> list[int]:
-        out = []
-        for lit in lits:
-            v = _integer(lit)
-            if v is None or v == 0 or abs(v) > self._pool.top:
-                raise ValueError(f"{lit!r} is not a literal of this encoder")
-            out.append(v)
-        return out
-
-    # -- public API ------------------------------------------------------------------------
-
-    def cell_lit(self, step: int, cell: int) -> int:
-        """The literal "c_step == cell" (steps are created on demand)."""
-        s, c = _integer(step), _integer(cell)
-        if s is None or s < 0:
-            raise ValueError(f"a step is an integer >= 0, got {step!r}")
-        if c is None or not 0 <= c < self.system.size:
-            raise ValueError(f"cell {cell!r} is not a node id in 0..{self.system.size - 1}")
-        self._ensure_step(s)
-        return self._cells[s][c]
-
-    def add_clause(self, lits: Sequence[int], *, bound: int | None = None) -> None:
-        """Add a theory lemma.
-
-        ``bound=None``: permanent.  A clause whose cell literals reach step m
-        speaks of paths that have a step m, so it constrains bounds >= m only
-        (it is guarded by ``G_{m-1}``); shorter bounds never see it.
-        ``bound=K``: active only while solving bound K.
-        """
-        clause = self._check_lits(lits)
-        if bound is None:
-            last = max((self._cell_step.get(abs(lit), 0) for lit in clause), default=0)
-            if last > 0:
-                clause.append(-self._more[last - 1])
-        else:
-            clause.append(-self._ensure_bound(bound))
-        self._add(clause)
-        self._lemmas += 1
-
-    def restrict_step(self, step: int, allowed: Collection[int]) -> None:
-        """Allow only the cells ``allowed`` at ``step`` (permanent): a step whose position the dynamics force."""
-        keep = {int(c) for c in allowed}
-        for c in range(self.system.size):
-            if c not in keep:
-                self._add([-self.cell_lit(step, c)])
-
-    def exists_longer(self, bound: int, *, deadline: float | None = None) -> bool:
-        """Whether some path with a bound >= ``bound`` can still satisfy the permanent clauses.
-
-        Assumes only ``G_{bound-1}`` ("the bound is at least ``bound``"): every
-        ``act_K`` with ``K >= bound`` implies it, and it leaves every position
-        after ``bound`` and every end condition free, so False proves that no
-        bound >= ``bound`` has a model — with the path, the formula's
-        recursion up to ``bound`` and every permanent lemma added so far.
-        """
-        self._ensure_bound(bound)
-        assumptions = [self._more[bound - 1]] if bound > 0 else []
-        if deadline is None:
-            return bool(self._solver.solve(assumptions=assumptions))
-        return self._solve_until(deadline, assumptions)
-
-    def block(self, candidate: Candidate) -> None:
-        """Exclude exactly this candidate (its cells and its loop, or its loop-freeness) at its bound."""
-        k = candidate.bound
-        act = self._ensure_bound(k)
-        clause = [-act] + [-self.cell_lit(t, c) for t, c in enumerate(candidate.cells)]
-        loop = self._loop_block(k, candidate.loop)
-        if loop is None:  # this encoder has no such models: nothing to exclude
-            return
-        self._add(clause + loop)
-        self._lemmas += 1
-
-    def solve(self, bound: int, *, assumptions: Sequence[int] = (), deadline: float | None = None) -> Candidate | None:
-        """A path of exactly this bound whose trace satisfies the formula, or None.
-
-        ``deadline`` (a ``time.perf_counter()`` instant): the SAT call is
-        interrupted then and :class:`~ltlplan.errors.TimeLimitReached` raised — an interrupted
-        call has no answer.
-        """
-        act = self._ensure_bound(bound)
-        extra = self._check_lits(assumptions)
-        t0 = time.perf_counter()
-        if deadline is None:
-            ok = self._solver.solve(assumptions=[act] + extra)
-        else:
-            ok = self._solve_until(deadline, [act] + extra)
-        self._time += time.perf_counter() - t0
-        self._calls += 1
-        if not ok:
-            return None
-        model = self._solver.get_model()
-        cells = tuple(self._decode_cell(model, t) for t in range(bound + 1))
-        return Candidate(cells, self._loop_of(bound, model))
-
-    def _solve_until(self, deadline: float, assumptions: list[int]) -> bool:
-        left = deadline - time.perf_counter()
-        if left <= 0:
-            raise TimeLimitReached("the time limit was reached before the SAT call", stage="sat")
-        timer = threading.Timer(left, self._interrupt)
-        timer.start()
-        try:
-            ok = self._solver.solve_limited(assumptions=assumptions, expect_interrupt=True)
-        except NotImplementedError:  # a back end without limited solving: the deadline is checked between calls
-            ok = self._solver.solve(assumptions=assumptions)
-        finally:
-            timer.cancel()
-        if ok is None:
-            self._solver.clear_interrupt()
-            raise TimeLimitReached("the SAT call was interrupted at the time limit", stage="sat")
-        return ok
-
-    def _interrupt(self) -> None:
-        try:
-            self._solver.interrupt()
-        except NotImplementedError:  # e.g. CaDiCaL in pysat: the call runs to its end
-            pass
-
-    def randomize(self, seed: int) -> None:
-        """Give every cell variable (present and future) a random preferred polarity."""
-        self._rng = random.Random(seed)
-        for row in self._cells:
-            self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row])
-
-    @property
-    def stats(self) -> dict:
-        """Sizes and effort: variables, clauses, lemmas, per-bound cumulative sizes, solve calls and time."""
-        return {
-            "solver": self.solver_name,
-            "variables": self._pool.top,
-            "clauses": self._clauses,
-            "lemmas": self._lemmas,
-            "steps": len(self._cells),
-            "per_bound": {k: dict(v) for k, v in sorted(self._bound_size.items())},
-            "solve_calls": self._calls,
-            "solve_time_s": self._time,
-        }
-
-    # -- helpers for subclasses ------------------------------------------------------------
-
-    def _decode_cell(self, model: list[int], t: int) -> int:
-        for i, v in enumerate(self._cells[t]):
-            if model[v - 1] > 0:
-                return i
-        raise AssertionError(f"no cell at step {t} in the model")  # exactly-one forbids this
-
-    def _value(self, model: list[int], lit: int) -> bool:
-        v = model[abs(lit) - 1] > 0
-        return v if lit > 0 else not v
-
-    def _extend_to(self, bound: int) -> None:
-        raise NotImplementedError
-
-    def _bound_clauses(self, bound: int, act: int) -> None:
-        raise NotImplementedError
-
-    def _loop_of(self, bound: int, model: list[int]) -> int | None:
-        raise NotImplementedError
-
-    def _loop_block(self, bound: int, loop: int | None) -> list[int] | None:
-        """Literals that are false exactly when the model has this loop (None: impossible loop)."""
-        raise NotImplementedError
 
 
 def _subformulas(f: Formula) -> list[Formula]:
@@ -516,32 +116,20 @@ _NNF_NODES = (Constant, Atom, Not, And, Or, Next, Eventually, Always, Until, Wea
 class BmcEncoder(PathEncoder):
     """Incremental linear BMC encoding of ``formula`` over the cell graph (see the module docstring).
 
-    ``witnesses`` selects the shapes a model may take: ``"both"`` (any, the SAT
-    solver picks; no preference), ``"lasso"`` or ``"loopfree"``.  Use as a context
-    manager, or call :meth:`close`.
+    The graph, ``formula`` and the ``options`` (``solver``, ``letters``) are
+    those of :class:`~ltlplan.discrete.incremental.PathEncoder`.  ``witnesses``
+    selects the shapes a model may take: ``"both"`` (any, the SAT solver picks;
+    no preference), ``"lasso"`` or ``"loopfree"``.
     """
 
     #: Atoms no cell carries, whose literal a subclass defines in :meth:`_derived_atom`
     #: (LTLf's "last position": :class:`ltlplan.discrete.ltlf.LtlfEncoder`).
     derived_atoms: frozenset[str] = frozenset()
 
-    def __init__(
-        self,
-        adjacency: Sequence[Collection[int]],
-        labels: Sequence[Collection[str]],
-        initial: Collection[int],
-        formula: Formula,
-        *,
-        solver: str = DEFAULT_SOLVER,
-        witnesses: str = "both",
-        letters: Mapping[int, Collection[str]] | None = None,
-    ) -> None:
+    def __init__(self, adjacency, labels, initial, formula: Formula, *, witnesses: str = "both", **options) -> None:
         if witnesses not in WITNESSES:
             raise ValueError(f"witnesses must be one of {', '.join(WITNESSES)}, got {witnesses!r}")
-        if not isinstance(formula, Formula):
-            raise ValueError(f"not a formula: {formula!r}")
-        super().__init__(adjacency, labels, initial, solver=solver, letters=letters)
-        self.formula = formula
+        super().__init__(adjacency, labels, initial, formula, **options)
         self.witnesses = witnesses
         self._loops = witnesses != "loopfree"
         self._f = nnf(formula)
@@ -696,12 +284,7 @@ class BmcEncoder(PathEncoder):
         if self.witnesses == "lasso":
             self._add([-act, loop_exists])
 
-    def loop_lit(self, bound: int, loop: int) -> int:
-        """The literal "at this bound, the loop goes back to ``loop``" (false at every other bound)."""
-        k, l = _integer(bound), _integer(loop)
-        if k is None or l is None or not 0 <= l < k:
-            raise ValueError(f"a loop index at bound {bound!r} is an integer in 0..bound-1, got {loop!r}")
-        bound, loop = k, l
+    def _loop_lit(self, bound: int, loop: int) -> int:
         if not self._loops:
             return -self.top
         lit = self._loop_lits.get((bound, loop))
@@ -731,4 +314,5 @@ class BmcEncoder(PathEncoder):
         return [-self._selector(loop)]
 
 
-__all__ = ["Candidate", "BmcEncoder", "PathEncoder", "TransitionSystem", "transition_system", "DEFAULT_SOLVER", "WITNESSES"]
+__all__ = ["BmcEncoder", "WITNESSES"]
+

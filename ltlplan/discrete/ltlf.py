@@ -70,7 +70,8 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from ltlplan.discrete.bmc import DEFAULT_SOLVER, BmcEncoder, _integer
+from ltlplan.discrete.bmc import BmcEncoder
+from ltlplan.discrete.paths import Candidate, as_integer
 from ltlplan.discrete.product import graph_satisfiable
 from ltlplan.errors import warn
 from ltlplan.spec.formula import (
@@ -194,25 +195,18 @@ class LtlfEncoder(BmcEncoder):
     word satisfies the formula as a finite run (:func:`~ltlplan.spec.semantics.holds_ltlf`).
 
     The encoding is :class:`BmcEncoder`'s over :func:`to_bounded` (module
-    docstring); ``formula`` keeps the LTLf formula, ``bounded`` the rewritten one.
+    docstring); ``formula`` keeps the LTLf formula, ``bounded`` the rewritten one;
+    ``options`` (``solver``, ``letters``) are those of
+    :class:`~ltlplan.discrete.incremental.PathEncoder`.
     """
 
-    def __init__(
-        self,
-        adjacency: Sequence[Collection[int]],
-        labels: Sequence[Collection[str]],
-        initial: Collection[int],
-        formula: Formula,
-        *,
-        solver: str = DEFAULT_SOLVER,
-        letters=None,
-    ) -> None:
-        if not isinstance(formula, Formula):
+    def __init__(self, adjacency, labels, initial, formula: Formula, **options) -> None:
+        if not isinstance(formula, Formula):  # checked before the rewriting reads it
             raise ValueError(f"not a formula: {formula!r}")
         self.last = fresh_atom("last", _names(formula, labels))
         self.derived_atoms = frozenset({self.last})
         self.bounded = to_bounded(formula, self.last)
-        super().__init__(adjacency, labels, initial, self.bounded, solver=solver, witnesses="loopfree", letters=letters)
+        super().__init__(adjacency, labels, initial, self.bounded, witnesses="loopfree", **options)
         self.formula = formula
 
     def _derived_atom(self, name: str, i: int) -> int:
@@ -268,16 +262,14 @@ def _alive(f: Formula, a: Atom, memo: dict) -> Formula:
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class FiniteWitness:
-    """A path c_0 … c_K of the graph whose finite word satisfies the formula under LTLf."""
+@dataclass(frozen=True)
+class FiniteWitness(Candidate):
+    """A path c_0 … c_K of the graph whose finite word satisfies the formula under LTLf (``loop`` is None)."""
 
-    cells: tuple[int, ...]
-
-    @property
-    def bound(self) -> int:
-        """K, the number of moves."""
-        return len(self.cells) - 1
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.loop is not None:
+            raise ValueError(f"a finite witness has no loop, got loop {self.loop}")
 
 
 def graph_satisfiable_ltlf(
@@ -300,7 +292,7 @@ def graph_satisfiable_ltlf(
     dead = n
     augmented = []
     for i, nbrs in enumerate(adjacency):  # checked here: node n is about to mean the sink
-        ids = [_integer(j) for j in nbrs]
+        ids = [as_integer(j) for j in nbrs]
         bad = [j for j, v in zip(nbrs, ids) if v is None or not 0 <= v < n]
         if bad:
             raise ValueError(f"adjacency[{i}] has nodes outside 0..{n - 1}: {bad}")

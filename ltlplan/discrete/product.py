@@ -44,6 +44,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ltlplan.errors import TimeLimitReached
 from ltlplan.discrete.automaton import GBA, ltl_to_gba
+from ltlplan.discrete.paths import Candidate
 from ltlplan.spec.formula import Formula
 
 __all__ = ["Witness", "graph_satisfiable", "gba_accepts_lasso"]
@@ -56,21 +57,15 @@ EXACT_CYCLE_BUDGET = 50_000
 ENTRY_CANDIDATES = 4
 
 
-@dataclass(frozen=True, slots=True)
-class Witness:
+@dataclass(frozen=True)
+class Witness(Candidate):
     """A lasso c₀ … c_K of the graph with ``cells[K] == cells[loop]``, 0 <= loop < K.
 
     Its infinite path is c₀ … c_{K-1} followed by c_loop … c_{K-1} forever, the
-    same convention as the BMC's lasso candidates.
+    same convention as the BMC's lasso candidates (checked by :class:`Candidate`).
     """
 
-    cells: tuple[int, ...]
     loop: int
-
-    @property
-    def bound(self) -> int:
-        """K, the number of moves of the lasso."""
-        return len(self.cells) - 1
 
 
 def graph_satisfiable(

@@ -41,7 +41,7 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from ltlplan.discrete.bmc import DEFAULT_SOLVER, BmcEncoder, PathEncoder, _integer
+from ltlplan.discrete.incremental import PathEncoder
 from ltlplan.spec.formula import (
     TRUE,
     And,
@@ -118,7 +118,9 @@ class ReachEncoder(PathEncoder):
     ``first_visit=True``: the goal is first reached at the last step (see the module docstring).
     Models are loop-free only, so :meth:`loop_lit` is the constant false literal
     and every decoded :class:`Candidate` has ``loop = None``; ``witnesses`` may be
-    ``"both"`` or ``"loopfree"`` (the same thing here).
+    ``"both"`` or ``"loopfree"`` (the same thing here).  The graph,
+    ``formula`` and the ``options`` (``solver``, ``letters``) are those of
+    :class:`~ltlplan.discrete.incremental.PathEncoder`.
 
     ``stay=True``: the plan ends where the robot can stay.  Bound K (>= 1)
     then asks for ``c_{K-1} = c_K`` in the goal and decodes the lasso with loop
@@ -129,26 +131,14 @@ class ReachEncoder(PathEncoder):
     with one more step that repeats the last cell.
     """
 
-    def __init__(
-        self,
-        adjacency: Sequence[Collection[int]],
-        labels: Sequence[Collection[str]],
-        initial: Collection[int],
-        formula: Formula,
-        *,
-        solver: str = DEFAULT_SOLVER,
-        witnesses: str = "both",
-        first_visit: bool = False,
-        stay: bool = False,
-        letters=None,
-    ) -> None:
+    def __init__(self, adjacency, labels, initial, formula: Formula, *, witnesses: str = "both",
+                 first_visit: bool = False, stay: bool = False, **options) -> None:
         form = reach_avoid_form(formula) if isinstance(formula, Formula) else None
         if form is None:
             raise ValueError(f"not a reach-avoid formula (F goal or stay U goal, propositional parts): {formula}")
         if witnesses not in ("both", "loopfree"):
             raise ValueError(f"the reach-avoid encoding has loop-free witnesses only; witnesses={witnesses!r}")
-        super().__init__(adjacency, labels, initial, solver=solver, letters=letters)
-        self.formula = formula
+        super().__init__(adjacency, labels, initial, formula, **options)
         self.form = form
         self.witnesses = witnesses
         self.first_visit = bool(first_visit)
@@ -191,12 +181,9 @@ class ReachEncoder(PathEncoder):
             for a, b in zip(self._cells[bound - 1], self._cells[bound]):
                 self._add([-act, -a, b])
 
-    def loop_lit(self, bound: int, loop: int) -> int:
-        """The literal "bound K with loop l": ``act_K`` for the stay ``l = K-1``, else the constant false literal."""
-        k, l = _integer(bound), _integer(loop)
-        if k is None or l is None or not 0 <= l < k:
-            raise ValueError(f"a loop index at bound {bound!r} is an integer in 0..bound-1, got {loop!r}")
-        return self._ensure_bound(k) if self.stay and l == k - 1 else -self.top
+    def _loop_lit(self, bound: int, loop: int) -> int:
+        # "bound K with loop l" is act_K for the stay l = K-1, and impossible otherwise
+        return self._ensure_bound(bound) if self.stay and loop == bound - 1 else -self.top
 
     def _loop_of(self, bound: int, model: list[int]) -> int | None:
         return bound - 1 if self.stay else None
@@ -207,26 +194,4 @@ class ReachEncoder(PathEncoder):
         return [] if loop is None else None
 
 
-def make_encoder(
-    adjacency: Sequence[Collection[int]],
-    labels: Sequence[Collection[str]],
-    initial: Collection[int],
-    formula: Formula,
-    *,
-    solver: str = DEFAULT_SOLVER,
-    witnesses: str = "both",
-    first_visit: bool = False,
-    stay: bool = False,
-) -> PathEncoder:
-    """A :class:`ReachEncoder` when the formula is reach-avoid, else a :class:`BmcEncoder`.
-
-    ``stay=True`` asks for plans that end where the robot can stay: the reach
-    encoder's stay lassos, or the BMC's lasso witnesses only (a loop-free
-    witness would leave the robot's future open).
-    """
-    if reach_avoid_form(formula) is not None and (stay or witnesses != "lasso"):
-        return ReachEncoder(adjacency, labels, initial, formula, solver=solver, first_visit=first_visit, stay=stay)
-    return BmcEncoder(adjacency, labels, initial, formula, solver=solver, witnesses="lasso" if stay else witnesses)
-
-
-__all__ = ["ReachAvoid", "ReachEncoder", "reach_avoid_form", "is_propositional", "holds_now", "make_encoder"]
+__all__ = ["ReachAvoid", "ReachEncoder", "reach_avoid_form", "is_propositional", "holds_now"]
