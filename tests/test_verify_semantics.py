@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from ltlplan.errors import WorldError
-from ltlplan.planner.verify import control_points, verify_plan
+from ltlplan.planner.pathcheck import control_points
+from ltlplan.planner.verify import verify_plan
 from ltlplan.spec import parse
 from tests.support.verify_helpers import double, plan, simulate, single, world
 

@@ -42,7 +42,8 @@ The checks, in order (the first failure is reported):
 7. a unicycle plan's block ``extra["unicycle"]`` (θ, v, a, ω, singular) agrees
    with the flat trajectory.
 
-Geometry (:mod:`ltlplan.planner.geometry`) is exact for chords (interval of a
+The path pieces and the checks of items 4–5 are :mod:`ltlplan.planner.pathcheck`;
+its geometry (:mod:`ltlplan.planner.geometry`) is exact for chords (interval of a
 segment in a convex piece); arcs are decided by de Casteljau subdivision, and an
 arc the subdivision cannot decide is rejected with a message saying so.
 Nothing here looks at the abstraction.
@@ -51,7 +52,6 @@ Nothing here looks at the abstraction.
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -60,6 +60,15 @@ from scipy.optimize import linprog
 
 from ltlplan.errors import WorldError
 from ltlplan.planner import geometry as geo
+from ltlplan.planner.pathcheck import (
+    ARC_MODELS,
+    control_points,
+    fmt_point,
+    piece_labels,
+    piece_safety,
+    sample_safety,
+    world_pieces,
+)
 from ltlplan.planner.plan import ENDS, FREE, SAT, STAY, Plan
 from ltlplan.spec import atoms, holds_finite, holds_lasso
 from ltlplan.spec.formula import Formula
@@ -70,9 +79,6 @@ from ltlplan.world.models import SPEED_TOL
 TOLERANCE = 1e-6
 #: Geometric tolerance relative to the world's size: ``eps = GEOMETRY_TOLERANCE * world.scale``.
 GEOMETRY_TOLERANCE = 1e-9
-
-#: Models whose path between samples is the zero-order-hold arc (the flat model for the unicycle).
-ARC_MODELS = ("double_integrator", "unicycle")
 
 
 @dataclass(frozen=True)
@@ -98,64 +104,6 @@ def recompute_labels(world, positions) -> tuple[frozenset[str], ...]:
     return tuple(world.labels_at(p, tol=eps) for p in positions)
 
 
-def control_points(robot, X: np.ndarray, t: int) -> np.ndarray:
-    """The control points of the path piece γ_t: ``[p_t, p_{t+1}]`` (chord) or ``[p_t, p_t + dt/2 v_t, p_{t+1}]`` (arc).
-
-    For the named models the state is ``[p; v]``: the velocity of position
-    coordinate i is state ``w + i``.
-    """
-    pos = list(robot.position)
-    p, q = X[t, pos], X[t + 1, pos]
-    if robot.model in ARC_MODELS:
-        w = len(pos)
-        v = X[t, [w + i for i in pos]]
-        return np.array([p, p + 0.5 * float(robot.dt) * v, q])
-    return np.array([p, q])
-
-
-# ---------------------------------------------------------------------------- the world's pieces
-
-
-@dataclass(frozen=True, eq=False)
-class _Blocker:
-    """A closed set the path must not meet: an obstacle, or the closure of the workspace's outside."""
-
-    name: str  # "the workspace" or "obstacle NAME"
-    shape: object
-    pieces: tuple[geo.Piece, ...]
-    outside: bool  # True: the set is the shape's outside (the workspace)
-
-    def depth(self, p) -> float:
-        """Signed distance of p into the set (> 0 inside it), exact (shapely in 2D, facets in 3D)."""
-        d = geo.boundary_distance(self.shape, p)
-        inside = self.shape.contains(np.asarray(p, dtype=float), tol=0.0)
-        return -d if inside == self.outside else d
-
-
-@dataclass(frozen=True, eq=False)
-class _Geometry:
-    """The world cut into closed convex pieces: what blocks the path, and each region."""
-
-    blockers: tuple[_Blocker, ...]
-    regions: Mapping[str, tuple[geo.Piece, ...]]
-
-
-_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _geometry(world) -> _Geometry:
-    try:
-        return _CACHE[world]
-    except (KeyError, TypeError):
-        pass
-    blockers = [_Blocker("the workspace", world.workspace, geo.outside_pieces(world.workspace), True)]
-    blockers += [_Blocker(f"obstacle {ob.name}", ob.shape, geo.pieces_of(ob.shape), False) for ob in world.obstacles]
-    g = _Geometry(tuple(blockers), {name: geo.pieces_of(shape) for name, shape in world.regions.items()})
-    try:
-        _CACHE[world] = g
-    except TypeError:
-        pass
-    return g
 
 
 # ---------------------------------------------------------------------------- the verifier
@@ -217,16 +165,16 @@ def verify_plan(
         return Verdict(False, bad)
 
     eps = geometry_tolerance(world)
-    g = _geometry(world)
+    g = world_pieces(world)
     P = X[:, list(robot.position)]
     p0 = np.asarray(robot.p0, float)
     at_start = [float(np.linalg.norm(p - p0)) <= eps for p in P]
     for t, p in enumerate(P):
         if at_start[t]:
             continue  # x0's own position is in free space (checked above); it may lie on a wall
-        bad = _sample_safety(g, p, eps)
+        bad = sample_safety(g, p, eps)
         if bad:
-            return Verdict(False, f"step {t}: position {_fmt(p)} {bad}")
+            return Verdict(False, f"step {t}: position {fmt_point(p)} {bad}")
     for t, names in enumerate(plan.labels):
         strange = sorted(set(names) - set(world.regions))
         if strange:
@@ -239,7 +187,7 @@ def verify_plan(
             if d <= eps:
                 return Verdict(
                     False,
-                    f"step {t}: position {_fmt(P[t])} lies on the boundary of region {r!r} (distance {d:.3g} <= {eps:.3g}):"
+                    f"step {t}: position {fmt_point(P[t])} lies on the boundary of region {r!r} (distance {d:.3g} <= {eps:.3g}):"
                     " a sample away from x0 must lie clearly inside or outside every region of the spec",
                 )
     labels = recompute_labels(world, P)
@@ -249,7 +197,7 @@ def verify_plan(
                 continue
             if r in ap or geo.boundary_distance(world.regions[r], P[t]) > eps:
                 return Verdict(
-                    False, f"step {t}: labels {sorted(theirs)} in the plan, but position {_fmt(P[t])} lies in {sorted(mine)}", labels
+                    False, f"step {t}: labels {sorted(theirs)} in the plan, but position {fmt_point(P[t])} lies in {sorted(mine)}", labels
                 )
     word = tuple(w & ap for w in labels)
 
@@ -257,11 +205,11 @@ def verify_plan(
         kind = "arc" if robot.model in ARC_MODELS else "segment"
         for t in range(K):
             ctrl = control_points(robot, X, t)
-            what = f"the {kind} {_fmt(P[t])} -> {_fmt(P[t + 1])}"
-            bad = _piece_safety(g, ctrl, p0, eps)
+            what = f"the {kind} {fmt_point(P[t])} -> {fmt_point(P[t + 1])}"
+            bad = piece_safety(g, ctrl, p0, eps)
             if bad:
                 return Verdict(False, f"step {t}: {what} {bad}", labels)
-            bad = _piece_labels(g, ctrl, word[t], word[t + 1], ap, p0, eps)
+            bad = piece_labels(g, ctrl, word[t], word[t + 1], ap, p0, eps)
             if bad:
                 return Verdict(False, f"step {t}: along {what}, {bad}", labels)
 
@@ -286,7 +234,7 @@ def verify_plan(
             if gap > 0:
                 return Verdict(
                     False,
-                    f"end: the run stops at step {K} in x = {_fmt(X[K])}, which the robot cannot hold: no input |u|_inf <= "
+                    f"end: the run stops at step {K} in x = {fmt_point(X[K])}, which the robot cannot hold: no input |u|_inf <= "
                     f"{robot.u_max:g} gives x = A x + B u (off by {gap:.3g}); the plan's end is 'stay' ('free' claims nothing"
                     " after step K)",
                     labels,
@@ -319,10 +267,10 @@ def _check_start(world) -> None:
                 )
     p0 = x0[list(robot.position)]
     if not world.in_workspace(p0, tol=0.0):
-        raise WorldError(f"the start position {_fmt(p0)} is outside the workspace", source=world.source, path="robot.x0")
+        raise WorldError(f"the start position {fmt_point(p0)} is outside the workspace", source=world.source, path="robot.x0")
     hit = world.obstacle_hit(p0, p0, tol=0.0)
     if hit is not None:
-        raise WorldError(f"the start position {_fmt(p0)} is inside obstacle '{hit}'", source=world.source, path="robot.x0")
+        raise WorldError(f"the start position {fmt_point(p0)} is inside obstacle '{hit}'", source=world.source, path="robot.x0")
 
 
 def _coord_error(lhs: np.ndarray, terms: list[np.ndarray], tol: float) -> tuple[int, float, float] | None:
@@ -398,147 +346,6 @@ def _hold_gap(A: np.ndarray, B: np.ndarray, x: np.ndarray, u_max: float, tol: fl
     return (0.0 if z <= 1e-3 * tol else z), res.x[:m]
 
 
-# ---------------------------------------------------------------------------- geometry checks
-
-
-def _near_start_margins(piece: geo.Piece, p0: np.ndarray, eps: float) -> np.ndarray:
-    """Row margins for a path that may touch the piece at x0's position: 0 on the rows x0 lies on, eps elsewhere.
-
-    A path that starts on a wall leaves it at any angle, so it stays within eps
-    of that wall for a while: only the exact rows through x0 are not grown.
-    """
-    m = np.full(piece.b.shape, eps)
-    s = piece.slack(p0)[:, 0]
-    if np.all(s >= -eps):
-        m[np.abs(s) <= eps] = 0.0
-    return m
-
-
-def _near(ctrl: np.ndarray, iv: geo.Interval, p0: np.ndarray, eps: float) -> bool:
-    """Whether the sub-piece on iv lies within eps of p0 (its control points do; the hull then does)."""
-    sub = geo.restrict(ctrl, iv.lo, iv.hi)
-    return bool(np.all(np.linalg.norm(sub - p0, axis=1) <= eps))
-
-
-def _deepest(blocker: _Blocker, ctrl: np.ndarray, iv: geo.Interval) -> tuple[float, float]:
-    """(depth, s): the deepest point of γ on iv inside the blocker (exact signed distance at 33 points)."""
-    ss = np.linspace(iv.lo, iv.hi, 33)
-    depths = [blocker.depth(geo.path_point(ctrl, s)) for s in ss]
-    k = int(np.argmax(depths))
-    return float(depths[k]), float(ss[k])
-
-
-def _sample_safety(g: _Geometry, p: np.ndarray, eps: float) -> str | None:
-    for bl in g.blockers:
-        if any(piece.depth(p) >= -eps for piece in bl.pieces):
-            d = bl.depth(p)
-            if bl.outside:
-                return f"is outside the workspace (by {d:.3g})" if d > eps else f"lies on the boundary of the workspace (within {eps:.3g})"
-            ob = bl.name[len("obstacle "):]
-            return f"is inside obstacle {ob} (by {d:.3g})" if d > eps else f"lies on the boundary of obstacle {ob} (within {eps:.3g})"
-    return None
-
-
-def _piece_safety(g: _Geometry, ctrl: np.ndarray, p0: np.ndarray, eps: float) -> str | None:
-    res = eps / 8
-    for bl in g.blockers:
-        name = bl.name
-        bad = []
-        for piece in bl.pieces:
-            ivs = geo.piece_intervals(piece, ctrl, _near_start_margins(piece, p0, eps), resolution=res)
-            bad += [iv for iv in ivs if not _near(ctrl, iv, p0, eps)]
-        if not bad:
-            continue
-        sure = [iv for iv in bad if iv.kind == "in"]
-        if not sure:
-            iv = bad[0]
-            s = (iv.lo + iv.hi) / 2
-            why = "the subdivision budget ran out" if iv.kind == "undecided" else f"the subdivision reached {res:.3g}"
-            return (
-                f"cannot be shown clear of {name}: near {_fmt(geo.path_point(ctrl, s))} (s = {s:.6g}) it passes within"
-                f" {eps + res:.3g} of it and {why}"
-            )
-        depth, s = max(_deepest(bl, ctrl, iv) for iv in sure)
-        x = _fmt(geo.path_point(ctrl, s))
-        if depth > eps:
-            if bl.outside:
-                return f"leaves the workspace (by {depth:.3g} at {x}, s = {s:.6g})"
-            return f"crosses {name} (enters it by {depth:.3g} at {x}, s = {s:.6g})"
-        return (
-            f"touches the boundary of {name} at {x} (s = {s:.6g}, within {eps:.3g}): a path may touch the"
-            " free space's boundary only at x0's position"
-        )
-    return None
-
-
-def _piece_labels(g: _Geometry, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p0, eps: float) -> str | None:
-    """The faithfulness of one path piece's labels (item 5 of the module docstring)."""
-    res = eps / 8
-    w = ctrl.shape[1]
-    leave: list[tuple[str, float]] = []
-    enter: list[tuple[str, float]] = []
-
-    def at(s: float, ref: float) -> bool:
-        return float(np.linalg.norm(geo.path_point(ctrl, s) - geo.path_point(ctrl, ref))) <= eps
-
-    def where(s: float) -> str:
-        return f"{_fmt(geo.path_point(ctrl, s))} (s = {s:.6g})"
-
-    for r in sorted(ap):
-        pieces = g.regions[r]
-        ivs = geo.merge([iv for pc in pieces for iv in geo.piece_intervals(pc, ctrl, eps, resolution=res)], ctrl, eps)
-        if any(iv.kind == "undecided" for iv in ivs):
-            iv = next(iv for iv in ivs if iv.kind == "undecided")
-            return f"cannot decide whether the path is in region {r!r} near {where((iv.lo + iv.hi) / 2)}: the subdivision budget ran out"
-        if r in w0 and r in w1:
-            if len(ivs) != 1 or not at(ivs[0].lo, 0.0) or not at(ivs[0].hi, 1.0):
-                s = _first_gap(ivs)
-                return f"the path leaves region {r!r} at {where(s)} although both its samples lie in {r!r}"
-        elif r not in w0 and r not in w1:
-            if not ivs:
-                continue
-            hits = [
-                iv
-                for pc in pieces
-                for iv in geo.piece_intervals(pc, ctrl, _near_start_margins(pc, p0, eps), resolution=res)
-                if not _near(ctrl, iv, p0, eps)
-            ]
-            if hits:
-                iv = min(hits, key=lambda i: i.lo)
-                return f"the path meets region {r!r} at {where((iv.lo + iv.hi) / 2)} although neither of its samples lies in {r!r}"
-        elif r in w0:
-            if len(ivs) != 1 or not at(ivs[0].lo, 0.0):
-                s = _first_gap(ivs)
-                return f"the path leaves region {r!r} at {where(s)} and comes back into it before the next sample"
-            leave.append((r, ivs[0].hi))
-        else:
-            if len(ivs) != 1 or not at(ivs[-1].hi, 1.0):
-                iv = ivs[0] if ivs else None
-                s = iv.lo if iv else 0.0
-                return f"the path enters region {r!r} at {where(s)}, leaves it and comes back before the next sample"
-            enter.append((r, ivs[0].lo))
-    events = [(s, r, "leaves") for r, s in leave] + [(s, r, "enters") for r, s in enter]
-    if len(events) > 1:
-        first, last = min(events), max(events)
-        gap = float(np.linalg.norm(geo.path_point(ctrl, first[0]) - geo.path_point(ctrl, last[0])))
-        if gap > 2 * (math.sqrt(w) + 1) * eps + 2 * res:
-            return (
-                f"the labels switch more than once: the path {first[2]} {first[1]!r} at {where(first[0])} but {last[2]}"
-                f" {last[1]!r} at {where(last[0])} ({gap:.3g} apart); between samples the labels may change at one point only"
-            )
-    return None
-
-
-def _first_gap(ivs: list[geo.Interval]) -> float:
-    """A parameter outside the intervals (for messages): the first gap of their union in [0, 1]."""
-    s = 0.0
-    for iv in ivs:
-        if iv.lo > s:
-            break
-        s = max(s, iv.hi)
-    return min(1.0, s)
-
-
 # ---------------------------------------------------------------------------- the unicycle block
 
 
@@ -597,7 +404,3 @@ def _unicycle_block(plan: Plan, robot, X: np.ndarray, U: np.ndarray, tol: float)
             if abs(diff) > tol * (1 + abs(ref)):
                 return f"unicycle.{key}[{t}] = {float(given):.6g} but the flat trajectory gives {ref:.6g} (off by {abs(diff):.3g})"
     return None
-
-
-def _fmt(p) -> str:
-    return "(" + ", ".join(f"{float(x):.6g}" for x in p) + ")"

@@ -1,0 +1,238 @@
+"""The verifier's geometry: the path between samples, and samples and path pieces against the world's pieces.
+
+:func:`control_points` gives the path piece γ_t between samples t and t+1 (a
+chord, or for the named double integrator and the unicycle's flat model the
+zero-order-hold arc as a quadratic Bézier curve).  :func:`world_pieces` cuts
+the world into closed convex pieces (what blocks the path, and each region);
+:func:`sample_safety`, :func:`piece_safety` and :func:`piece_labels` are items 4
+and 5 of :mod:`ltlplan.planner.verify` (a message saying what is wrong, or None),
+exact for chords and decided by de Casteljau subdivision for arcs
+(:mod:`ltlplan.planner.geometry`).
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ltlplan.planner import geometry as geo
+
+#: Models whose path between samples is the zero-order-hold arc (the flat model for the unicycle).
+ARC_MODELS = ("double_integrator", "unicycle")
+
+
+def control_points(robot, X: np.ndarray, t: int) -> np.ndarray:
+    """The control points of the path piece γ_t: ``[p_t, p_{t+1}]`` (chord) or ``[p_t, p_t + dt/2 v_t, p_{t+1}]`` (arc).
+
+    For the named models the state is ``[p; v]``: the velocity of position
+    coordinate i is state ``w + i``.
+    """
+    pos = list(robot.position)
+    p, q = X[t, pos], X[t + 1, pos]
+    if robot.model in ARC_MODELS:
+        w = len(pos)
+        v = X[t, [w + i for i in pos]]
+        return np.array([p, p + 0.5 * float(robot.dt) * v, q])
+    return np.array([p, q])
+
+
+
+
+
+@dataclass(frozen=True, eq=False)
+class Blocker:
+    """A closed set the path must not meet: an obstacle, or the closure of the workspace's outside."""
+
+    name: str  # "the workspace" or "obstacle NAME"
+    shape: object
+    pieces: tuple[geo.Piece, ...]
+    outside: bool  # True: the set is the shape's outside (the workspace)
+
+    def depth(self, p) -> float:
+        """Signed distance of p into the set (> 0 inside it), exact (shapely in 2D, facets in 3D)."""
+        d = geo.boundary_distance(self.shape, p)
+        inside = self.shape.contains(np.asarray(p, dtype=float), tol=0.0)
+        return -d if inside == self.outside else d
+
+
+@dataclass(frozen=True, eq=False)
+class WorldPieces:
+    """The world cut into closed convex pieces: what blocks the path, and each region."""
+
+    blockers: tuple[Blocker, ...]
+    regions: Mapping[str, tuple[geo.Piece, ...]]
+
+
+_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def world_pieces(world) -> WorldPieces:
+    """The pieces of ``world`` (made once per world: a frozen World is its own key)."""
+    try:
+        return _CACHE[world]
+    except (KeyError, TypeError):
+        pass
+    blockers = [Blocker("the workspace", world.workspace, geo.outside_pieces(world.workspace), True)]
+    blockers += [Blocker(f"obstacle {ob.name}", ob.shape, geo.pieces_of(ob.shape), False) for ob in world.obstacles]
+    g = WorldPieces(tuple(blockers), {name: geo.pieces_of(shape) for name, shape in world.regions.items()})
+    try:
+        _CACHE[world] = g
+    except TypeError:
+        pass
+    return g
+
+
+# ---------------------------------------------------------------------------- geometry checks
+
+
+def _near_start_margins(piece: geo.Piece, p0: np.ndarray, eps: float) -> np.ndarray:
+    """Row margins for a path that may touch the piece at x0's position: 0 on the rows x0 lies on, eps elsewhere.
+
+    A path that starts on a wall leaves it at any angle, so it stays within eps
+    of that wall for a while: only the exact rows through x0 are not grown.
+    """
+    m = np.full(piece.b.shape, eps)
+    s = piece.slack(p0)[:, 0]
+    if np.all(s >= -eps):
+        m[np.abs(s) <= eps] = 0.0
+    return m
+
+
+def _near(ctrl: np.ndarray, iv: geo.Interval, p0: np.ndarray, eps: float) -> bool:
+    """Whether the sub-piece on iv lies within eps of p0 (its control points do; the hull then does)."""
+    sub = geo.restrict(ctrl, iv.lo, iv.hi)
+    return bool(np.all(np.linalg.norm(sub - p0, axis=1) <= eps))
+
+
+def _deepest(blocker: Blocker, ctrl: np.ndarray, iv: geo.Interval) -> tuple[float, float]:
+    """(depth, s): the deepest point of γ on iv inside the blocker (exact signed distance at 33 points)."""
+    ss = np.linspace(iv.lo, iv.hi, 33)
+    depths = [blocker.depth(geo.path_point(ctrl, s)) for s in ss]
+    k = int(np.argmax(depths))
+    return float(depths[k]), float(ss[k])
+
+
+def sample_safety(g: WorldPieces, p: np.ndarray, eps: float) -> str | None:
+    for bl in g.blockers:
+        if any(piece.depth(p) >= -eps for piece in bl.pieces):
+            d = bl.depth(p)
+            if bl.outside:
+                return f"is outside the workspace (by {d:.3g})" if d > eps else f"lies on the boundary of the workspace (within {eps:.3g})"
+            ob = bl.name[len("obstacle "):]
+            return f"is inside obstacle {ob} (by {d:.3g})" if d > eps else f"lies on the boundary of obstacle {ob} (within {eps:.3g})"
+    return None
+
+
+def piece_safety(g: WorldPieces, ctrl: np.ndarray, p0: np.ndarray, eps: float) -> str | None:
+    res = eps / 8
+    for bl in g.blockers:
+        name = bl.name
+        bad = []
+        for piece in bl.pieces:
+            ivs = geo.piece_intervals(piece, ctrl, _near_start_margins(piece, p0, eps), resolution=res)
+            bad += [iv for iv in ivs if not _near(ctrl, iv, p0, eps)]
+        if not bad:
+            continue
+        sure = [iv for iv in bad if iv.kind == "in"]
+        if not sure:
+            iv = bad[0]
+            s = (iv.lo + iv.hi) / 2
+            why = "the subdivision budget ran out" if iv.kind == "undecided" else f"the subdivision reached {res:.3g}"
+            return (
+                f"cannot be shown clear of {name}: near {fmt_point(geo.path_point(ctrl, s))} (s = {s:.6g}) it passes within"
+                f" {eps + res:.3g} of it and {why}"
+            )
+        depth, s = max(_deepest(bl, ctrl, iv) for iv in sure)
+        x = fmt_point(geo.path_point(ctrl, s))
+        if depth > eps:
+            if bl.outside:
+                return f"leaves the workspace (by {depth:.3g} at {x}, s = {s:.6g})"
+            return f"crosses {name} (enters it by {depth:.3g} at {x}, s = {s:.6g})"
+        return (
+            f"touches the boundary of {name} at {x} (s = {s:.6g}, within {eps:.3g}): a path may touch the"
+            " free space's boundary only at x0's position"
+        )
+    return None
+
+
+def piece_labels(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p0, eps: float) -> str | None:
+    """The faithfulness of one path piece's labels (item 5 of the module docstring)."""
+    res = eps / 8
+    w = ctrl.shape[1]
+    leave: list[tuple[str, float]] = []
+    enter: list[tuple[str, float]] = []
+
+    def at(s: float, ref: float) -> bool:
+        return float(np.linalg.norm(geo.path_point(ctrl, s) - geo.path_point(ctrl, ref))) <= eps
+
+    def where(s: float) -> str:
+        return f"{fmt_point(geo.path_point(ctrl, s))} (s = {s:.6g})"
+
+    for r in sorted(ap):
+        pieces = g.regions[r]
+        ivs = geo.merge([iv for pc in pieces for iv in geo.piece_intervals(pc, ctrl, eps, resolution=res)], ctrl, eps)
+        if any(iv.kind == "undecided" for iv in ivs):
+            iv = next(iv for iv in ivs if iv.kind == "undecided")
+            return f"cannot decide whether the path is in region {r!r} near {where((iv.lo + iv.hi) / 2)}: the subdivision budget ran out"
+        if r in w0 and r in w1:
+            if len(ivs) != 1 or not at(ivs[0].lo, 0.0) or not at(ivs[0].hi, 1.0):
+                s = _first_gap(ivs)
+                return f"the path leaves region {r!r} at {where(s)} although both its samples lie in {r!r}"
+        elif r not in w0 and r not in w1:
+            if not ivs:
+                continue
+            hits = [
+                iv
+                for pc in pieces
+                for iv in geo.piece_intervals(pc, ctrl, _near_start_margins(pc, p0, eps), resolution=res)
+                if not _near(ctrl, iv, p0, eps)
+            ]
+            if hits:
+                iv = min(hits, key=lambda i: i.lo)
+                return f"the path meets region {r!r} at {where((iv.lo + iv.hi) / 2)} although neither of its samples lies in {r!r}"
+        elif r in w0:
+            if len(ivs) != 1 or not at(ivs[0].lo, 0.0):
+                s = _first_gap(ivs)
+                return f"the path leaves region {r!r} at {where(s)} and comes back into it before the next sample"
+            leave.append((r, ivs[0].hi))
+        else:
+            if len(ivs) != 1 or not at(ivs[-1].hi, 1.0):
+                iv = ivs[0] if ivs else None
+                s = iv.lo if iv else 0.0
+                return f"the path enters region {r!r} at {where(s)}, leaves it and comes back before the next sample"
+            enter.append((r, ivs[0].lo))
+    events = [(s, r, "leaves") for r, s in leave] + [(s, r, "enters") for r, s in enter]
+    if len(events) > 1:
+        first, last = min(events), max(events)
+        gap = float(np.linalg.norm(geo.path_point(ctrl, first[0]) - geo.path_point(ctrl, last[0])))
+        if gap > 2 * (math.sqrt(w) + 1) * eps + 2 * res:
+            return (
+                f"the labels switch more than once: the path {first[2]} {first[1]!r} at {where(first[0])} but {last[2]}"
+                f" {last[1]!r} at {where(last[0])} ({gap:.3g} apart); between samples the labels may change at one point only"
+            )
+    return None
+
+
+def _first_gap(ivs: list[geo.Interval]) -> float:
+    """A parameter outside the intervals (for messages): the first gap of their union in [0, 1]."""
+    s = 0.0
+    for iv in ivs:
+        if iv.lo > s:
+            break
+        s = max(s, iv.hi)
+    return min(1.0, s)
+
+
+
+
+def fmt_point(p) -> str:
+    """A point for messages: its coordinates to 6 significant digits."""
+    return "(" + ", ".join(f"{float(x):.6g}" for x in p) + ")"
+
+
+__all__ = ["ARC_MODELS", "control_points", "Blocker", "WorldPieces", "world_pieces", "sample_safety", "piece_safety",
+           "piece_labels", "fmt_point"]
