@@ -19,6 +19,7 @@ cuts within ``RELATIVE_TOLERANCE`` = 1e-9 of it
 
 from __future__ import annotations
 
+import heapq
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -131,15 +132,48 @@ class CellGraph:
 
     @classmethod
     def from_networkx(cls, G) -> "CellGraph":
-        """The cell graph of a networkx graph in the form :meth:`to_networkx` makes (edges in G's order)."""
+        """The cell graph of a networkx graph in the form :meth:`to_networkx` makes.
+
+        The edges are put in an order that keeps every ``G.neighbors(i)``
+        order (so ``from_networkx(g.to_networkx())`` is ``g`` again).
+        """
         cells = tuple(G.nodes[i]["cell"] for i in range(G.number_of_nodes()))
-        edges, facets, measures = [], [], []
-        for i, j, data in G.edges(data=True):
-            edges.append((min(i, j), max(i, j)))
-            facets.append(data.get("facet", np.zeros((0, cells[i].dim))))
-            measures.append(data.get("measure", 0.0))
-        return cls(cells, tuple(edges), tuple(facets), tuple(measures), world=G.graph.get("world"),
-                   time_s=G.graph.get("time_s", 0.0))
+        edges = []
+        for i, j, data in _in_neighbour_order(G):
+            edges.append((min(i, j), max(i, j), data.get("facet", np.zeros((0, cells[i].dim))), data.get("measure", 0.0)))
+        return cls(cells, tuple(e[:2] for e in edges), tuple(e[2] for e in edges), tuple(e[3] for e in edges),
+                   world=G.graph.get("world"), time_s=G.graph.get("time_s", 0.0))
+
+
+def _in_neighbour_order(G) -> list[tuple[int, int, dict]]:
+    """G's edges in an order whose incidences list every ``G.neighbors(v)`` in G's order.
+
+    Each node's consecutive incident edges must come in that order: a
+    topological order of these precedences (Kahn's, ties broken by G's own
+    edge order) exists, since the order the edges were added is one.
+    """
+    listed = list(G.edges(data=True))
+    index = {frozenset((i, j)): k for k, (i, j, _) in enumerate(listed)}
+    after: list[list[int]] = [[] for _ in listed]
+    waiting = [0] * len(listed)
+    for v in G.nodes:
+        incident = [index[frozenset((v, u))] for u in G.neighbors(v)]
+        for a, b in zip(incident, incident[1:]):
+            after[a].append(b)
+            waiting[b] += 1
+    ready = [k for k, w in enumerate(waiting) if w == 0]
+    heapq.heapify(ready)
+    order = []
+    while ready:
+        k = heapq.heappop(ready)
+        order.append(listed[k])
+        for b in after[k]:
+            waiting[b] -= 1
+            if waiting[b] == 0:
+                heapq.heappush(ready, b)
+    if len(order) != len(listed):  # pragma: no cover - networkx keeps insertion order, so there is no cycle
+        raise ValueError("the neighbour orders of the graph are inconsistent")
+    return order
 
 
 def _stacked_rows(cells: Sequence[Cell]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
