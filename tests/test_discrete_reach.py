@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_discrete_bmc import MAX_BOUND, accepted, check_model, examples, systems
 
 from ltlplan.discrete import BmcEncoder, Candidate, ReachEncoder, make_encoder, reach_avoid_form
 from ltlplan.discrete.reach import holds_now, is_propositional
@@ -24,6 +23,7 @@ from ltlplan.spec import (
     WeakUntil,
 )
 from ltlplan.spec.testing import formulas
+from tests.support.small_graphs import MAX_BOUND, accepted, check_model, examples, systems
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
 
@@ -186,3 +186,47 @@ def test_make_encoder_picks_reach_when_it_applies():
             assert type(enc) is kind
     with pytest.raises(ValueError):
         ReachEncoder(adjacency, labels, [0], Eventually(a), witnesses="lasso")
+
+
+def test_make_encoder_is_the_planners_choice_of_encoding():
+    """semantics, encoding and stay: the reach encoding wherever it applies, else LTLf or LTL BMC."""
+    from ltlplan.discrete.ltlf import LtlfEncoder
+
+    adjacency, labels = [(1,), (0,)], [frozenset(), frozenset("a")]
+    cases = [
+        (Eventually(a), {"semantics": "ltlf"}, ReachEncoder),  # F Q means the same on finite runs
+        (Always(Eventually(a)), {"semantics": "ltlf"}, LtlfEncoder),
+        (Eventually(a), {"encoding": "bmc"}, BmcEncoder),
+        (Eventually(a), {"encoding": "bmc", "semantics": "ltlf"}, LtlfEncoder),
+        (Eventually(a), {"stay": True, "witnesses": "lasso"}, ReachEncoder),
+        (Always(Eventually(a)), {"stay": True}, BmcEncoder),
+    ]
+    for formula, options, kind in cases:
+        with make_encoder(adjacency, labels, [0], formula, **options) as enc:
+            assert type(enc) is kind, (formula, options)
+            if "stay" in options:
+                assert enc.stay if kind is ReachEncoder else enc.witnesses == "lasso"
+    with make_encoder(adjacency, labels, [0], Eventually(a), letters={0: {"a"}}, solver="cadical195") as enc:
+        assert enc.letters == {0: frozenset("a")} and enc.solver_name == "cadical195"  # options reach the encoder
+        assert enc.solve(0) is None and enc.solve(1) == Candidate((0, 1))  # the path must still end in a goal cell
+    with pytest.raises(ValueError, match="reach-avoid"):
+        make_encoder(adjacency, labels, [0], Always(Eventually(a)), encoding="reach")
+    with pytest.raises(ValueError, match="semantics"):
+        make_encoder(adjacency, labels, [0], Eventually(a), semantics="ctl")
+    with pytest.raises(ValueError, match="encoding"):
+        make_encoder(adjacency, labels, [0], Eventually(a), encoding="sat")
+
+
+def test_every_encoder_checks_a_loop_index_the_same_way():
+    adjacency, labels = [(1,), (0,)], [frozenset(), frozenset("a")]
+    for enc in (BmcEncoder(adjacency, labels, [0], Always(Eventually(a))),
+                ReachEncoder(adjacency, labels, [0], Eventually(a), stay=True)):
+        with enc:
+            for bound, loop in [(3, 3), (3, -1), (0, 0), (2, 1.0), (True, 0)]:
+                with pytest.raises(ValueError, match="loop index"):
+                    enc.loop_lit(bound, loop)
+            assert enc.loop_lit(3, 2) > 0
+    with pytest.raises(ValueError, match="loop index"):
+        Candidate((0, 1, 0), loop=2)
+    with pytest.raises(ValueError, match="must close"):
+        Candidate((0, 1, 1), loop=0)

@@ -3,10 +3,8 @@ enumeration of the paths of small graphs, judged by the LTLf oracle."""
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
-from hypothesis import event, given, settings
+from hypothesis import event, given
 from hypothesis import strategies as st
 
 from ltlplan.discrete import Candidate
@@ -21,38 +19,10 @@ from ltlplan.discrete.ltlf import (
 from ltlplan.errors import LtlplanWarning
 from ltlplan.spec import Always, And, Atom, Eventually, Implies, Next, Not, Or, Until, WeakUntil, parse
 from ltlplan.spec.semantics import holds_ltlf
-from ltlplan.spec.testing import BINARY, UNARY, formulas
+from ltlplan.spec.testing import formulas
+from tests.support.small_graphs import MAX_BOUND, examples, operator_layer, paths, systems
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
-MAX_BOUND = 5
-
-
-def examples(scale: float):
-    """Hypothesis settings with ``scale`` times the active profile's example count (so "thorough" scales too)."""
-    return settings(max_examples=max(5, int(settings.default.max_examples * scale)))
-
-
-@st.composite
-def systems(draw, min_nodes: int = 2, max_nodes: int = 5):
-    """(adjacency, labels, initial): a random undirected graph with random labels over a, b, c."""
-    n = draw(st.integers(min_nodes, max_nodes))
-    pairs = list(itertools.combinations(range(n), 2))
-    keep = draw(st.lists(st.booleans(), min_size=len(pairs), max_size=len(pairs)))
-    adjacency = [set() for _ in range(n)]
-    for (i, j), k in zip(pairs, keep):
-        if k:
-            adjacency[i].add(j)
-            adjacency[j].add(i)
-    labels = draw(st.lists(st.frozensets(st.sampled_from("abc")), min_size=n, max_size=n))
-    initial = draw(st.sets(st.integers(0, n - 1), min_size=1, max_size=2))
-    return [tuple(sorted(s)) for s in adjacency], labels, initial
-
-
-def _layer(inner):
-    return st.one_of(
-        st.builds(lambda op, x: op(x), st.sampled_from(UNARY), inner),
-        st.builds(lambda op, x, y: op(x, y), st.sampled_from(BINARY), inner, inner),
-    )
 
 
 #: Finite missions whose first satisfiable bound is often > 1, with strong and weak next.
@@ -70,16 +40,9 @@ TRUE_ = parse("1")
 
 def spec_formulas():
     base = formulas(max_leaves=3)
-    rich = _layer(st.one_of(base, _layer(base)))
+    rich = operator_layer(st.one_of(base, operator_layer(base)))
     missions = st.builds(lambda p, xs: p(*xs), st.sampled_from(PATTERNS), st.permutations([a, b, c]))
     return st.one_of(rich, missions)
-
-
-def paths(adjacency, initial, bound):
-    frontier = [(i,) for i in sorted(initial)]
-    for _ in range(bound):
-        frontier = [p + (j,) for p in frontier for j in sorted(set(adjacency[p[-1]]) | {p[-1]})]
-    return frontier
 
 
 def accepted(formula, adjacency, labels, initial, bound) -> set[tuple[int, ...]]:
@@ -92,7 +55,7 @@ def is_path(cells, adjacency, initial) -> bool:
 
 
 @examples(1.5)
-@given(system=systems(), formula=spec_formulas(), solver=st.sampled_from(["glucose4", "cadical195"]))
+@given(system=systems(2, 5), formula=spec_formulas(), solver=st.sampled_from(["glucose4", "cadical195"]))
 def test_encoder_agrees_with_brute_force(system, formula, solver):
     adjacency, labels, initial = system
     first = None
@@ -109,7 +72,7 @@ def test_encoder_agrees_with_brute_force(system, formula, solver):
 
 
 @examples(0.6)
-@given(system=systems(max_nodes=4), formula=formulas(max_leaves=12))
+@given(system=systems(min_nodes=2, max_nodes=4), formula=formulas(max_leaves=12))
 def test_encoder_agrees_with_brute_force_deep_formulas(system, formula):
     adjacency, labels, initial = system
     with LtlfEncoder(adjacency, labels, initial, formula) as enc:
@@ -122,7 +85,7 @@ def test_encoder_agrees_with_brute_force_deep_formulas(system, formula):
 
 
 @examples(0.4)
-@given(system=systems(max_nodes=4), formula=spec_formulas())
+@given(system=systems(min_nodes=2, max_nodes=4), formula=spec_formulas())
 def test_enumeration_by_blocking_is_exactly_brute_force(system, formula):
     adjacency, labels, initial = system
     with LtlfEncoder(adjacency, labels, initial, formula) as enc:
@@ -136,7 +99,7 @@ def test_enumeration_by_blocking_is_exactly_brute_force(system, formula):
 
 
 @examples(0.4)
-@given(system=systems(max_nodes=4), formula=spec_formulas(), data=st.data())
+@given(system=systems(min_nodes=2, max_nodes=4), formula=spec_formulas(), data=st.data())
 def test_lemmas_restrict_exactly_their_paths(system, formula, data):
     """A permanent lemma "not (c_s = i and c_t = j)" removes exactly the paths through both."""
     adjacency, labels, initial = system
@@ -197,7 +160,7 @@ def test_atom_names_that_clash_with_the_encoders_own():
 
 
 @examples(1.5)
-@given(system=systems(), formula=spec_formulas())
+@given(system=systems(2, 5), formula=spec_formulas())
 def test_emptiness_is_exact_against_brute_force(system, formula):
     """None only when no path satisfies f (checked up to MAX_BOUND moves); a witness always does."""
     adjacency, labels, initial = system
@@ -216,7 +179,7 @@ def test_emptiness_is_exact_against_brute_force(system, formula):
 
 
 @examples(0.5)
-@given(system=systems(max_nodes=3), formula=formulas(names=("a", "b"), max_leaves=6))
+@given(system=systems(min_nodes=2, max_nodes=3), formula=formulas(names=("a", "b"), max_leaves=6))
 def test_emptiness_none_means_no_path_at_any_small_length(system, formula):
     """On tiny graphs and formulas, enumerate longer paths (9 moves) before trusting an unsat."""
     adjacency, labels, initial = system
