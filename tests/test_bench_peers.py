@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 from shapely.geometry import LineString, Point, box
 
+from ltlplan.abstraction import CellGraph
 from ltlplan.abstraction.cells import Cell
 from ltlplan.bench.peers import LinearRobot, check_reach, solve_milp
 from ltlplan.bench.peers.milp import default_margin
@@ -69,7 +70,7 @@ def grid_graph(rows, cols, blocked, world):
         for dr, dc in ((0, 1), (1, 0)):
             if (r + dr, c + dc) in index:
                 G.add_edge(k, index[r + dr, c + dc])
-    return G
+    return CellGraph.from_networkx(G)
 
 
 def shapely_violation(world, blocked, states):
@@ -303,7 +304,7 @@ def test_milp_in_3d_goes_around_a_blocked_cube():
     for k, (corner, labels) in enumerate([((1, 0, 0), ()), ((0, 0, 0), ()), ((0, 1, 0), ("goal",))]):
         G.add_node(k, cell=cube_cell(k, corner, labels))
     G.add_edges_from([(0, 1), (1, 2)])
-    res = solve_milp(world, G, time_limit=60)
+    res = solve_milp(world, CellGraph.from_networkx(G), time_limit=60)
     assert res.solved and check_reach(world, res.states, res.inputs) is None
     # Independent oracle: dense points along every segment stay out of the block's interior.
     P = res.states[:, :3]

@@ -39,7 +39,6 @@ if TYPE_CHECKING:
 RELATIVE_TOLERANCE = 1e-9
 
 
-
 @dataclass(frozen=True, eq=False)
 class CellGraph:
     """The cells of a world's free space and their adjacency: the abstraction's output, immutable.

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlplan.errors import LtlplanError
+from ltlplan.errors import InputError
 
 #: How many times a lasso's loop is played after the prefix.
 LOOP_REPEATS = 2
@@ -37,8 +37,8 @@ LIT_COLOUR = "tab:blue"
 WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
 
 
-class AnimationError(LtlplanError):
-    """An animation that cannot be written: unknown format, missing writer, or a plan that does not fit the world."""
+class AnimationError(InputError):
+    """A request that cannot be animated (bad input, exit 2): unknown format, missing writer, a plan that does not fit the world."""
 
 
 @dataclass(frozen=True)
