@@ -13,7 +13,6 @@ exact for chords and decided by de Casteljau subdivision for arcs
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -67,23 +66,11 @@ class WorldPieces:
     regions: Mapping[str, tuple[geo.Piece, ...]]
 
 
-_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
 def world_pieces(world) -> WorldPieces:
-    """The pieces of ``world`` (made once per world: a frozen World is its own key)."""
-    try:
-        return _CACHE[world]
-    except (KeyError, TypeError):
-        pass
+    """The pieces of ``world``: made per verification (a few milliseconds; no cache to go stale)."""
     blockers = [Blocker("the workspace", world.workspace, geo.outside_pieces(world.workspace), True)]
     blockers += [Blocker(f"obstacle {ob.name}", ob.shape, geo.pieces_of(ob.shape), False) for ob in world.obstacles]
-    g = WorldPieces(tuple(blockers), {name: geo.pieces_of(shape) for name, shape in world.regions.items()})
-    try:
-        _CACHE[world] = g
-    except TypeError:
-        pass
-    return g
+    return WorldPieces(tuple(blockers), {name: geo.pieces_of(shape) for name, shape in world.regions.items()})
 
 
 # ---------------------------------------------------------------------------- geometry checks
