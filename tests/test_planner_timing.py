@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
-from ltlplan.errors import LtlplanError
 from ltlplan.planner import timing as T
 from ltlplan.planner.start import initial_cells
 from ltlplan.spec import parse
@@ -34,9 +33,7 @@ def setup(world_dict, spec):
     """``(problem, visits, loop_visit)`` of the collapsed product witness of ``spec``."""
     world = World.from_dict(world_dict)
     graph = abstract(world)
-    cells = [graph.nodes[i]["cell"] for i in range(graph.number_of_nodes())]
-    adjacency = [tuple(graph.neighbors(i)) for i in range(len(cells))]
-    witness = graph_satisfiable(adjacency, [c.labels for c in cells], initial_cells(world, graph)[0], parse(spec))
+    witness = graph_satisfiable(graph.adjacency, graph.labels, initial_cells(world, graph)[0], parse(spec))
     n = np.asarray(world.robot.A).shape[0]
     problem = ContinuousProblem.build(world.robot, graph, formulation=formulation_for(n))
     visits, loop_visit = T.collapse(witness.cells, witness.loop)

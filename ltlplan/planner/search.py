@@ -33,8 +33,9 @@ import numpy as np
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain, formulation_for
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
-from ltlplan.discrete import BmcEncoder, ReachEncoder, graph_satisfiable, reach_avoid_form
-from ltlplan.discrete.ltlf import SEMANTICS, LtlfEncoder, graph_satisfiable_ltlf, warn_meaningless
+from ltlplan.discrete import graph_satisfiable, make_encoder, reach_avoid_form
+from ltlplan.discrete.choose import ENCODINGS
+from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
 from ltlplan.errors import SpecError
 from ltlplan.planner import quality
 from ltlplan.planner.lemmas import LemmaStore
@@ -60,7 +61,6 @@ UNSAT_GRAPH = "no run of the cell graph satisfies the formula"
 UNSAT_DYNAMICS = "the dynamics rule out every run"
 #: Chosen by measurement: docs/benchmarks.md, "Counterexample strategies".
 DEFAULT_EXPLAIN = "dilate"
-ENCODINGS = ("auto", "bmc", "reach")
 
 
 def plan(
@@ -99,7 +99,8 @@ def plan(
     ``max_horizon`` limits the bound K; by default only ``timeout`` (seconds,
     wall clock) ends the search.  With ``timeout=math.inf`` give a
     ``max_horizon``, or a mission the dynamics cannot fly may run forever.
-    ``graph`` may pass a precomputed abstraction of ``world``; ``progress`` is
+    ``graph`` may pass a precomputed abstraction of ``world`` (a
+    :class:`~ltlplan.abstraction.CellGraph`); ``progress`` is
     called with a small status dict at each new bound; ``seed`` randomizes
     the SAT solver's preferred phases; ``explain_method`` is CON-PLAN's
     counterexample strategy (:data:`EXPLAIN_METHODS`), ``encoding`` forces
@@ -169,11 +170,9 @@ class _Run:
         t = tally.elapsed()
         self.graph = abstract(world) if graph is None else graph
         tally.time_abstraction_s = tally.elapsed() - t
-        self.cells = [self.graph.nodes[i]["cell"] for i in range(self.graph.number_of_nodes())]
-        self.adjacency = [tuple(self.graph.neighbors(i)) for i in range(len(self.cells))]
-        self.labels = [c.labels for c in self.cells]
+        self.cells, self.adjacency, self.labels = self.graph.cells, self.graph.adjacency, self.graph.labels
         self.initial, self.start_letter = initial_cells(world, self.graph, exact=self.ltlf)
-        tally.cells, tally.edges = len(self.cells), self.graph.number_of_edges()
+        tally.cells, tally.edges = len(self.cells), len(self.graph.edges)
         self.problem: ContinuousProblem | None = None
 
     # -- answers
@@ -378,20 +377,14 @@ class _Run:
         return letters
 
     def encoder(self, encoding: str, letters: dict[int, frozenset[str]]):
-        """DIS-PLAN's encoder: reach-avoid when the formula has that shape, LTLf, or the BMC of LTL.
+        """DIS-PLAN's encoder (:func:`~ltlplan.discrete.make_encoder`): reach-avoid when the formula has that shape, else BMC.
 
         ``letters`` fixes the letter of the steps (0 and forced ones) whose position no cell's labels match.
         """
-        reach = reach_avoid_form(self.formula) if encoding in ("auto", "reach") else None
-        if encoding == "reach" and reach is None:
+        if encoding == "reach" and reach_avoid_form(self.formula) is None:
             raise SpecError(f"{self.spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
-        args = (self.adjacency, self.labels, self.initial, self.formula)
-        # The reach-avoid shapes (F Q, P U Q, propositional P, Q) mean the same on finite runs.
-        if reach is not None:
-            return ReachEncoder(*args, stay=not self.free_end, letters=letters)
-        if self.ltlf:
-            return LtlfEncoder(*args, letters=letters)
-        return BmcEncoder(*args, witnesses="both" if self.free_end else "lasso", letters=letters)
+        return make_encoder(self.adjacency, self.labels, self.initial, self.formula, semantics=self.semantics,
+                            encoding=encoding, stay=not self.free_end, letters=letters)
 
     def verified(self, cells, loop, result) -> Plan | None:
         """The plan of a feasible candidate if it passes exact verification, else None (counted)."""

@@ -68,7 +68,7 @@ def holders(world, graph, p) -> tuple[list[int], frozenset[str] | None]:
     eps = geometry_tolerance(world)
     here = world.labels_at(p, tol=eps)
     holders = locate(graph, p, tol=eps)
-    exact = [c for c in holders if graph.nodes[c]["cell"].labels == here]
+    exact = [c for c in holders if graph.cells[c].labels == here]
     return (exact, None) if exact else (list(holders), here)
 
 

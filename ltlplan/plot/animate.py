@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlplan.errors import LtlplanError
+from ltlplan.errors import InputError
 
 #: How many times a lasso's loop is played after the prefix.
 LOOP_REPEATS = 2
@@ -37,8 +37,8 @@ LIT_COLOUR = "tab:blue"
 WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
 
 
-class AnimationError(LtlplanError):
-    """An animation that cannot be written: unknown format, missing writer, or a plan that does not fit the world."""
+class AnimationError(InputError):
+    """A request that cannot be animated (bad input, exit 2): unknown format, missing writer, a plan that does not fit the world."""
 
 
 @dataclass(frozen=True)
@@ -155,7 +155,7 @@ def animate_plan(plan, world, path: str, *, graph=None, substeps: int = 4, loop_
         from ltlplan.abstraction import abstract
 
         graph = abstract(world)
-    cells = {i: graph.nodes[i]["cell"] for i in graph.nodes}
+    cells = graph.cells
     robot, dim = world.robot, world.dim
     frames = frame_schedule(plan, substeps=substeps, loop_repeats=loop_repeats)
     points = np.array([position_at(plan, robot, f.step, f.s) for f in frames])
