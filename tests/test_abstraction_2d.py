@@ -23,6 +23,7 @@ from shapely.geometry import Point, Polygon, box
 
 from ltlplan.abstraction import abstract, cells_to_json, locate
 from ltlplan.abstraction.decompose2d import free_faces
+from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
 from ltlplan.bench.scenarios import maze, random_polygons
 from ltlplan.world import World
 
@@ -146,14 +147,16 @@ def worlds(draw):
 
 
 def shared_length(U: np.ndarray, W: np.ndarray, delta: float) -> float:
-    """Total length of boundary shared by two convex polygons (vertex arrays): for each pair of edges,
-    the part of the first where the second runs along it within delta."""
+    """Total length of boundary shared by two convex polygons (vertex arrays): for each edge of the first,
+    the length of the union of its parts along which an edge of the second runs within delta (a union: a
+    sliver's two long sides may both run within delta of one edge)."""
     total = 0.0
     for a, b in zip(U, np.roll(U, -1, axis=0)):
         d = b - a
         L = float(np.linalg.norm(d))
         d = d / L
         n = np.array([-d[1], d[0]])
+        parts = []
         for c, e in zip(W, np.roll(W, -1, axis=0)):
             tc, te = (c - a) @ d, (e - a) @ d
             if abs(te - tc) <= 1e-300:
@@ -164,7 +167,11 @@ def shared_length(U: np.ndarray, W: np.ndarray, delta: float) -> float:
             # the second edge's offsets from the first's line at the ends of the overlap
             off = lambda t: abs(((c - a) + (e - c) * (t - tc) / (te - tc)) @ n)  # noqa: E731
             if off(lo) <= delta and off(hi) <= delta:
-                total += hi - lo
+                parts.append((lo, hi))
+        reach = -math.inf
+        for lo, hi in sorted(parts):
+            total += max(0.0, hi - max(lo, reach))
+            reach = max(reach, hi)
     return total
 
 
@@ -238,7 +245,8 @@ def check_cells(world, d, free, G) -> None:
     for c, P in zip(cells, polys):
         assert P.is_valid and P.area > 0
         assert Polygon(c.vertices).exterior.is_ccw
-        assert abs(P.convex_hull.area - P.area) <= 1e-9 * P.area
+        # (areas of slivers a few grid steps wide carry the shoelace formula's absolute rounding, ~1e-16 scale²)
+        assert abs(P.convex_hull.area - P.area) <= 1e-9 * P.area + 1e-15 * scale**2
         assert np.allclose(np.linalg.norm(c.A, axis=1), 1.0)
         assert len(c.A) == len(c.vertices)
         slack = c.A @ c.vertices.T - c.b[:, None]
@@ -272,7 +280,13 @@ def check_cells(world, d, free, G) -> None:
         if i >= j:
             continue
         exact = polys[i].boundary.intersection(polys[j].boundary).length
-        near = shared_length(cells[i].vertices, cells[j].vertices, 1e-11 * scale)
+        # Within the abstraction's own length tolerance (RELATIVE_TOLERANCE x scale): two cells may keep
+        # vertices from two nearly coincident inputs, a sliver of debris (dropped) apart, and still be neighbours.
+        # Measured from both sides, the smaller: a sliver cell's two long sides both lie within the tolerance
+        # of its neighbour's edge, so from the sliver's side the shared boundary would count twice.
+        tol = RELATIVE_TOLERANCE * scale
+        near = min(shared_length(cells[i].vertices, cells[j].vertices, tol),
+                   shared_length(cells[j].vertices, cells[i].vertices, tol))
         if (i, j) in shared:
             facet, m = shared[i, j]
             assert m > 0 and abs(near - m) <= 1e-7 * scale, (i, j, near, m)
@@ -465,3 +479,35 @@ def test_area_within_agrees_with_overlay_on_generic_shapes(ring, hull):
     assume(isinstance(K, Polygon) and K.area > 0)
     convex = np.asarray(shapely.geometry.polygon.orient(K, 1.0).exterior.coords)[:-1]
     assert abs(area_within(P, convex) - P.intersection(K).area) <= 1e-12 * max(P.area, 1.0)
+
+
+# Found by hypothesis: a region (r2) that is an obstacle's polygon with one vertex moved ~1e-10 away, so its
+# boundary runs a sliver's width off the obstacle's.  The cells on both sides of the dropped debris keep vertices
+# from the two inputs (1.7e-10 apart) and are neighbours within the abstraction's tolerance; a kept sliver cell
+# of r2 (area 6e-11) is convex within the rounding of its area.
+_SLIVER_OBSTACLE = [[2.49972470911225, -0.01658960827377841], [2.3934749311526247, 0.3085084740399156],
+                    [2.0515569299599656, 0.24462600633028203], [1.82337850073585, 0.3308018228451649],
+                    [1.7680431793111744, 0.09325252455527402], [1.76236919911166, -0.07766339207867554],
+                    [1.73577062323995, -0.42447948885310766], [2.0704387102250266, -0.4950135231504638],
+                    [2.372147741856749, -0.33392522850321255]]
+_SLIVER_REGION = [[2.49972470911225, -0.01658960827377841], [2.3934749311526247, 0.3085084740399156],
+                  [2.0515569299599656, 0.24462600633028203], [1.8822523338239001, 0.2205345485634433],
+                  [1.7680431792460718, 0.0932525243933377], [1.76236919911166, -0.07766339207867554],
+                  [1.73577062323995, -0.42447948885310766], [2.0704387102250266, -0.4950135231504638],
+                  [2.372147741856749, -0.33392522850321255]]
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0])
+def test_a_region_a_sliver_off_an_obstacle_is_decomposed_exactly(scale):
+    square = {"halfspaces": {"A": [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]], "b": [1.0, 1.0, 1.0, 1.0]}}
+    obstacle = (np.array(_SLIVER_OBSTACLE) * [1.0, scale]).tolist()
+    region = (np.array(_SLIVER_REGION) * [1.0, scale]).tolist()
+    d = {"workspace": {"box": [[0.0, 10.0], [0.0, 10.0]]},
+         "obstacles": [{"box": [[0.0, 0.5], [0.0, 0.5]]}, square, {"polygon": obstacle}],
+         "regions": {"r0": {"box": [[0.0, 0.5], [0.0, 0.5]]}, "r1": square, "r2": {"polygon": region}},
+         "robot": {"model": "single_integrator", "dt": 1.0, "x0": [5.0, 5.5], "u_max": 1.0}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the regions lie (almost) inside obstacles
+        world = World.from_dict(d)
+    free = geometry(d["workspace"]).difference(shapely.union_all([geometry(o) for o in d["obstacles"]]))
+    check_cells(world, d, free, abstract(world))
