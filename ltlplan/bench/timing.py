@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ltlplan.abstraction import abstract
-from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
+from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.planner import timing as T
 from ltlplan.planner.search import _initial_cells
@@ -70,25 +70,27 @@ def witness_visits(world, spec: str):
     return graph, visits, loop_visit
 
 
-def uniform_retime(problem, visits, loop_visit=None, rest=False, max_total=T.MAX_TOTAL):
+def uniform_retime(session, visits, loop_visit=None, rest=False, max_total=T.MAX_TOTAL):
     """The baseline: every duration D, D = 1, 2, 4, ... until the LP is feasible."""
-    t0, c0 = time.perf_counter(), problem.stats.calls
+    problem = session.problem
+    t0, c0 = time.perf_counter(), session.stats.calls
     D = 1
     while True:
         d = [D] * len(visits)
         if sum(d) + D > max_total:
             return None
         cells, loop = T.expand(visits, d, loop_visit, rest=rest)
-        r = check(problem, cells, loop)
+        r = check(problem, cells, loop, session=session)
         if r.feasible:
             return T.Timing(tuple(visits), loop_visit if not rest else len(visits) - 1, tuple(d), cells, loop, r,
-                            problem.stats.calls - c0, time.perf_counter() - t0, rest)
+                            session.stats.calls - c0, time.perf_counter() - t0, rest)
         D *= 2
 
 
 def run_one(world, graph, visits, loop_visit, *, variant: str, ending: str, compress_lps: int | None = None):
     n = np.asarray(world.robot.A).shape[0]
     problem = ContinuousProblem.build(world.robot, graph, formulation=formulation_for(n))
+    session = LpSession(problem)
     m = len(visits) - 1
     rest = ending == "rest"
     if ending == "lasso":
@@ -98,23 +100,24 @@ def run_one(world, graph, visits, loop_visit, *, variant: str, ending: str, comp
         loop_visit = None
     t0 = time.perf_counter()
     if variant == "uniform":
-        tm = uniform_retime(problem, visits, loop_visit, rest)
+        tm = uniform_retime(session, visits, loop_visit, rest)
     else:
         guess = [1] * len(visits) if variant == "ones" else None
         try:
-            tm = T.retime(problem, visits, loop_visit=loop_visit, rest=rest, durations=guess, deadline=t0 + RETIME_LIMIT)
+            tm = T.retime(problem, visits, loop_visit=loop_visit, rest=rest, durations=guess, deadline=t0 + RETIME_LIMIT,
+                         session=session)
         except TimeLimitReached:
             tm = "timeout"
     t1 = time.perf_counter()
     row = {"variant": variant, "ending": ending, "visits": len(visits), "retime_s": t1 - t0,
-           "retime_lps": problem.stats.calls}
+           "retime_lps": session.stats.calls}
     if tm is None or tm == "timeout":
         row["retime_K"] = tm
         return row
     row.update(retime_K=tm.K, estimate=list(T.estimate(problem, visits, loop_visit)), first=list(tm.durations))
-    c0 = problem.stats.calls
-    tc = T.compress(problem, tm, deadline=time.perf_counter() + 60, max_lps=compress_lps)
-    row.update(compress_s=time.perf_counter() - t1, compress_lps=problem.stats.calls - c0, compress_K=tc.K,
+    c0 = session.stats.calls
+    tc = T.compress(problem, tm, deadline=time.perf_counter() + 60, max_lps=compress_lps, session=session)
+    row.update(compress_s=time.perf_counter() - t1, compress_lps=session.stats.calls - c0, compress_K=tc.K,
                final=list(tc.durations))
     return row
 

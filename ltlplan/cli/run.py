@@ -14,7 +14,7 @@ EXIT = {SAT: 0, UNSAT: 3, "unknown": 4}
 #: The counterexample methods and the default (the planner's EXPLAIN_METHODS and
 #: DEFAULT_EXPLAIN, repeated so that parsing options does not import the planner;
 #: tests/test_inputs_cli.py checks that they agree).
-EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
+EXPLAIN_METHODS = ("prefix", "core", "dilate")
 DEFAULT_EXPLAIN = "dilate"
 #: Likewise the planner's MODES / DEFAULT_MODE and the objectives (ltlplan.continuous.objective).
 MODES = ("first", "shortest")

@@ -1,6 +1,6 @@
-"""LP back ends: one session per assembled matrix, solved under changing bounds and costs.
+"""The LP back end: one HiGHS session per assembled matrix, solved under changing bounds and costs.
 
-Every session solves ``min c'x  s.t.  row_lo <= M x <= row_hi,  col_lo <= x <= col_hi``
+A session solves ``min c'x  s.t.  row_lo <= M x <= row_hi,  col_lo <= x <= col_hi``
 and answers :data:`FEASIBLE` (with the column values) or :data:`INFEASIBLE`
 (with a Farkas ray of row multipliers when the back end gives one); anything
 else is a :class:`~ltlplan.errors.SolverError`.
@@ -11,10 +11,10 @@ started after the deadline, or stopped by the solver's time limit, raises
 :class:`TimeLimitReached`: such an LP has *no* verdict, and reporting it
 infeasible would let an unsound lemma be learned from it.
 
-* ``highs``: highspy, the model passed once and re-solved warm-started (the
-  simplex keeps its basis across bound changes); dual rays for infeasible LPs.
-* ``scipy``: ``scipy.optimize.linprog(method="highs")``, rebuilt per solve.
-* ``clarabel``: the interior-point conic solver, rebuilt per solve.
+HiGHS (highspy, a hard dependency) gets the model once and re-solves it
+warm-started (the simplex keeps its basis across bound changes); it gives dual
+rays for infeasible LPs.  (scipy's ``linprog`` and Clarabel were measured as LP
+back ends and removed: see ``docs/design-continuous.md``, "Back ends".)
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import highspy
 import numpy as np
 import scipy.sparse as sp
 
@@ -69,7 +70,7 @@ class Outcome:
         return self.status == FEASIBLE
 
 
-def _new_highs(highspy):
+def _new_highs():
     """A silent HiGHS instance.
 
     highspy's ``Highs`` wrapper prints a banner on stdout when constructed (and
@@ -86,10 +87,8 @@ class HighsSession:
     """A HiGHS model of one matrix, re-solved warm-started under changing bounds and costs."""
 
     def __init__(self, matrix: sp.csc_matrix, *, presolve: bool = False) -> None:
-        import highspy
-
         self._hs = highspy
-        h = _new_highs(highspy)
+        h = _new_highs()
         # Small LPs re-solved many times: warm-started simplex without presolve, which also keeps dual rays.
         self._presolve = "on" if presolve else "off"
         h.setOptionValue("presolve", self._presolve)
@@ -234,93 +233,3 @@ class HighsSession:
     def _run(self):
         self.h.run()
         return self.h.getModelStatus()
-
-
-def _split_rows(csr, row_lo, row_hi):
-    eq = np.isfinite(row_lo) & (row_lo == row_hi)
-    ub = np.isfinite(row_hi) & ~eq
-    lb = np.isfinite(row_lo) & ~eq
-    return eq, ub, lb
-
-
-class ScipySession:
-    """``scipy.optimize.linprog(method="highs")``: rebuilt for every solve (no warm start, no ray)."""
-
-    def __init__(self, matrix: sp.csc_matrix, **_) -> None:
-        self.csr = matrix.tocsr()
-
-    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None, fallbacks: bool = True) -> Outcome:
-        from scipy.optimize import linprog
-
-        row_lo, row_hi, col_lo, col_hi = bounds
-        left = time_left(deadline)
-        t0 = time.perf_counter()
-        eq, ub, lb = _split_rows(self.csr, row_lo, row_hi)
-        A_ub = sp.vstack([self.csr[ub], -self.csr[lb]]).tocsr()
-        b_ub = np.concatenate([row_hi[ub], -row_lo[lb]])
-        res = linprog(
-            np.zeros(self.csr.shape[1]) if cost is None else cost,
-            A_ub=A_ub if A_ub.shape[0] else None,
-            b_ub=b_ub if A_ub.shape[0] else None,
-            A_eq=self.csr[eq] if eq.any() else None,
-            b_eq=row_lo[eq] if eq.any() else None,
-            bounds=np.column_stack([col_lo, col_hi]),
-            method="highs",
-            options={} if deadline is None else {"time_limit": left},
-        )
-        seconds = time.perf_counter() - t0
-        if res.status == 1 and deadline is not None:  # 1: an iteration or time limit; we set only the time
-            raise TimeLimitReached(f"scipy linprog stopped on the time limit: {res.message}")
-        if res.status == 0:
-            return Outcome(FEASIBLE, np.asarray(res.x), None, seconds)
-        if res.status == 2:
-            return Outcome(INFEASIBLE, None, None, seconds)
-        raise SolverError(f"scipy linprog could not decide the LP: {res.message}")
-
-
-class ClarabelSession:
-    """Clarabel (interior point): ``min c'x  s.t.  A x + s = b, s ∈ {0}^p × R_+^q``, rebuilt per solve."""
-
-    def __init__(self, matrix: sp.csc_matrix, **_) -> None:
-        self.csr = matrix.tocsr()
-
-    def solve(self, bounds, cost=None, *, want_ray: bool = False, deadline: float | None = None, fallbacks: bool = True) -> Outcome:
-        import clarabel
-
-        row_lo, row_hi, col_lo, col_hi = bounds
-        left = time_left(deadline)
-        ncol = self.csr.shape[1]
-        t0 = time.perf_counter()
-        eq, ub, lb = _split_rows(self.csr, row_lo, row_hi)
-        eye = sp.identity(ncol, format="csr")
-        fixed = np.isfinite(col_lo) & (col_lo == col_hi)
-        cub = np.isfinite(col_hi) & ~fixed
-        clb = np.isfinite(col_lo) & ~fixed
-        A_zero = sp.vstack([self.csr[eq], eye[fixed]])
-        b_zero = np.concatenate([row_lo[eq], col_lo[fixed]])
-        A_pos = sp.vstack([self.csr[ub], -self.csr[lb], eye[cub], -eye[clb]])
-        b_pos = np.concatenate([row_hi[ub], -row_lo[lb], col_hi[cub], -col_lo[clb]])
-        A = sp.vstack([A_zero, A_pos]).tocsc()
-        b = np.concatenate([b_zero, b_pos])
-        cones = []
-        if A_zero.shape[0]:
-            cones.append(clarabel.ZeroConeT(A_zero.shape[0]))
-        if A_pos.shape[0]:
-            cones.append(clarabel.NonnegativeConeT(A_pos.shape[0]))
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        settings.time_limit = left
-        q = np.zeros(ncol) if cost is None else np.asarray(cost, float)
-        sol = clarabel.DefaultSolver(sp.csc_matrix((ncol, ncol)), q, A, b, cones, settings).solve()
-        seconds = time.perf_counter() - t0
-        S = clarabel.SolverStatus
-        if sol.status == S.MaxTime:
-            raise TimeLimitReached("Clarabel stopped on the time limit")
-        if sol.status in (S.Solved, S.AlmostSolved):
-            return Outcome(FEASIBLE, np.asarray(sol.x), None, seconds)
-        if sol.status in (S.PrimalInfeasible, S.AlmostPrimalInfeasible):
-            return Outcome(INFEASIBLE, None, None, seconds)
-        raise SolverError(f"Clarabel could not decide the LP: {sol.status}")
-
-
-SESSIONS = {"highs": HighsSession, "scipy": ScipySession, "clarabel": ClarabelSession}

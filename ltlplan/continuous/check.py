@@ -24,8 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlplan.continuous.lp import XCOL, Solver, System, effort_cost
+from ltlplan.continuous.candidate import XCOL
+from ltlplan.continuous.lp import CandidateSolver, System, effort_cost
 from ltlplan.continuous.problem import ContinuousProblem
+from ltlplan.continuous.session import LpSession, session_for
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,14 +52,15 @@ class LpResult:
     clearance: float | None = None
 
 
-def check(problem: ContinuousProblem, cells, loop: int | None = None, *, solver: Solver | None = None) -> LpResult:
+def check(problem: ContinuousProblem, cells, loop: int | None = None, *, session: LpSession | None = None) -> LpResult:
     """Solve the feasibility LP of the candidate ``cells`` (c_0..c_K) with lasso ``loop`` (or None).
 
     The start cell ``c_0`` must contain ``P x0`` for the LP to be feasible (the
-    planner chooses it among the cells containing x0).  ``solver`` may pass an
-    existing :class:`~ltlplan.continuous.lp.Solver` for the same candidate.
+    planner chooses it among the cells containing x0).  ``session`` is the
+    run's :class:`~ltlplan.continuous.session.LpSession` (deadline, counts,
+    caches; None: a new one for this call).
     """
-    solver = solver or Solver.of(problem, cells, loop)
+    solver = CandidateSolver.of(session_for(problem, session), cells, loop)
     system = System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)
     cost = effort_cost if problem.objective == "effort" else None
     out, lp = solver.solve(system, purpose="check", cost=cost)
@@ -65,19 +68,19 @@ def check(problem: ContinuousProblem, cells, loop: int | None = None, *, solver:
         return LpResult(False, lp.cells, lp.loop, None, None, out.seconds)
     values = out.values.copy()
     X0 = (lp.col_kind == XCOL) & (lp.col_step == 0)
-    values[X0] = problem.dynamics.x0  # exact, not the solver's copy of the fixed bound
+    values[X0] = problem.robot.x0  # exact, not the solver's copy of the fixed bound
     X, U = lp.recover(values)
-    X[0] = problem.dynamics.x0
-    residual, clearance = _quality(problem, lp, X, U)
+    X[0] = problem.robot.x0
+    residual, clearance = quality(problem, lp, X, U)
     for arr in (X, U):
         arr.setflags(write=False)
     objective = float(np.abs(U).sum()) if problem.objective == "effort" else None
     return LpResult(True, lp.cells, lp.loop, X, U, out.seconds, objective, residual, clearance)
 
 
-def _quality(problem: ContinuousProblem, lp, X: np.ndarray, U: np.ndarray) -> tuple[float, float]:
+def quality(problem: ContinuousProblem, lp, X: np.ndarray, U: np.ndarray) -> tuple[float, float]:
     """Largest equality residual and smallest row clearance (steps >= 1) of a trajectory."""
-    dyn = problem.dynamics
+    dyn = problem.robot
     res = 0.0
     if lp.K:
         res = float(np.max(np.abs(X[1:] - X[:-1] @ dyn.A.T - U @ dyn.B.T)))

@@ -1,4 +1,7 @@
-"""The robot model CON-PLAN plans for: a discrete-time, input-bounded linear system.
+"""The robot CON-PLAN plans for, and the arrays the LP layer derives from it.
+
+The robot is :class:`ltlplan.world.Robot`, the one linear-system type of the
+library (validated once, where it is built):
 
 .. math::
 
@@ -6,7 +9,10 @@
     x_0 = \\bar x,\\qquad \\ell \\le x_t \\le h \\ (\\text{optional state bounds}),
 
 with the workspace position ``p_t = P x_t`` the coordinates ``position`` of the
-state (the seed's :math:`h_{\\mathcal X \\to \\mathcal W}`).
+state (the seed's :math:`h_{\\mathcal X \\to \\mathcal W}`).  :class:`LpArrays`
+holds what the LP rows need beyond the robot's own fields (per-state bounds
+with ±inf, the arcs' control-point maps, the forced steps); it is computed
+from a robot and is not a second robot: it has no A, B or x0 of its own.
 """
 
 from __future__ import annotations
@@ -15,6 +21,50 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ltlplan.world.models import Robot
+from ltlplan.world.paths import path_of
+
+
+def as_robot(robot) -> Robot:
+    """``robot`` itself if it is a :class:`~ltlplan.world.Robot`, else a Robot built from its attributes.
+
+    Any object with ``A, B, position, x0, u_max`` (and optionally
+    ``state_bounds``, ``dt``, ``model``) converts; the Robot validates it.
+    """
+    if isinstance(robot, Robot):
+        return robot
+    return Robot(
+        A=np.atleast_2d(np.asarray(robot.A, dtype=float)),
+        B=np.asarray(robot.B, dtype=float).reshape(np.shape(robot.A)[0], -1),
+        position=tuple(robot.position),
+        x0=np.asarray(robot.x0, dtype=float),
+        u_max=robot.u_max,
+        state_bounds=getattr(robot, "state_bounds", None),
+        dt=getattr(robot, "dt", None),
+        model=getattr(robot, "model", "custom"),
+    )
+
+
+def forced_steps(robot: Robot) -> int:
+    """The last step whose position the inputs cannot change (0: only x0's).
+
+    ``P x_t = P A^t x̄ + Σ_{k<t} P A^{t-1-k} B u_k`` is input-independent iff
+    ``P A^j B = 0`` for every ``j < t``: for stlpy's lagged double integrator
+    (``P B = 0``) the position of step 1 is forced to ``p_0 + v_0``.
+    """
+    M = position_selector(robot)
+    for j in range(robot.n):  # by Cayley-Hamilton, P A^j B = 0 for j < n implies it for every j
+        if np.any(np.abs(M @ robot.B) > 0.0):
+            return j
+        M = M @ robot.A
+    return 2**62  # the position never depends on the inputs: every step is forced
+
+
+def position_selector(robot: Robot) -> np.ndarray:
+    """``P`` (w x n): the 0/1 matrix with ``P x`` the workspace position of the state ``x``."""
+    P = np.zeros((len(robot.position), robot.n))
+    P[np.arange(len(robot.position)), list(robot.position)] = 1.0
+    return P
 
 
 def _readonly(a) -> np.ndarray:
@@ -24,143 +74,27 @@ def _readonly(a) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class Dynamics:
-    """``x+ = A x + B u`` with ``|u|_inf <= u_max``, start ``x0`` and optional ``state_bounds`` (n x 2, ±inf allowed).
+class LpArrays:
+    """What the LP rows need from a robot beyond its fields: built by :meth:`of`, never validated again.
 
-    Arrays are copied and made read-only.  Any object with the attributes
-    ``A, B, position, x0, u_max, state_bounds`` (such as ``ltlplan.world.Robot``)
-    converts with :meth:`from_robot`.
+    ``lower`` / ``upper``: per-state bounds (``∓inf`` where unbounded);
+    ``arc``: the middle Bézier
+    control-point maps of the path between samples, ``b = C x_t`` (empty: the
+    chord; see :mod:`ltlplan.world.paths`); ``forced``: :func:`forced_steps`.
     """
 
-    A: np.ndarray
-    B: np.ndarray
-    position: tuple[int, ...]
-    x0: np.ndarray
-    u_max: float
-    state_bounds: np.ndarray | None = None
-    #: The middle Bézier control points of the path between samples, ``b = C x_t`` (empty: the chord);
-    #: see :mod:`ltlplan.world.paths`.
-    arc: tuple[np.ndarray, ...] = ()
-
-    def __post_init__(self) -> None:
-        A, B, x0 = _readonly(self.A), _readonly(self.B), _readonly(self.x0)
-        if B.ndim == 1:
-            B = _readonly(B.reshape(-1, 1))
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ValueError(f"dynamics: A must be a square matrix, got shape {A.shape}")
-        n = A.shape[0]
-        if B.ndim != 2 or B.shape[0] != n:
-            raise ValueError(f"dynamics: B must have {n} rows like A, got shape {B.shape}")
-        if x0.shape != (n,):
-            raise ValueError(f"dynamics: x0 must have {n} entries, got shape {x0.shape}")
-        position = tuple(int(i) for i in self.position)
-        if not position or len(set(position)) != len(position) or not all(0 <= i < n for i in position):
-            raise ValueError(f"dynamics: position {position} must be distinct state indices in 0..{n - 1}")
-        u_max = float(self.u_max)
-        if not (np.isfinite(u_max) and u_max > 0):
-            raise ValueError(f"dynamics: u_max must be a positive number, got {self.u_max!r}")
-        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(x0))):
-            raise ValueError("dynamics: A, B and x0 must be finite")
-        bounds = None
-        if self.state_bounds is not None:
-            bounds = _readonly(self.state_bounds)
-            if bounds.shape != (n, 2) or np.any(np.isnan(bounds)) or np.any(bounds[:, 0] > bounds[:, 1]):
-                raise ValueError(f"dynamics: state_bounds must be {n} pairs [lo, hi] with lo <= hi")
-            if np.all(np.isinf(bounds)):
-                bounds = None  # no bound at all: the same as none, and cheaper
-        arc = tuple(_readonly(C) for C in self.arc)
-        for C in arc:
-            if C.shape != (len(position), n):
-                raise ValueError(f"dynamics: an arc control-point map must be {len(position)} x {n}, got {C.shape}")
-        for name, value in (("A", A), ("B", B), ("x0", x0), ("position", position), ("u_max", u_max), ("state_bounds", bounds),
-                            ("arc", arc)):
-            object.__setattr__(self, name, value)
+    lower: np.ndarray
+    upper: np.ndarray
+    arc: tuple[np.ndarray, ...]
+    forced: int
 
     @classmethod
-    def from_robot(cls, robot) -> "Dynamics":
-        """The dynamics of any object with ``A, B, position, x0, u_max`` (and optionally ``state_bounds``)."""
-        from ltlplan.world.paths import path_of
-
-        if isinstance(robot, cls):
-            return robot
-        return cls(
-            A=robot.A,
-            B=robot.B,
-            position=tuple(robot.position),
-            x0=robot.x0,
-            u_max=robot.u_max,
-            state_bounds=getattr(robot, "state_bounds", None),
-            arc=path_of(robot).middle,
-        )
-
-    @property
-    def n(self) -> int:
-        """The state dimension."""
-        return self.A.shape[0]
-
-    @property
-    def m(self) -> int:
-        """The input dimension."""
-        return self.B.shape[1]
-
-    @property
-    def w(self) -> int:
-        """The workspace dimension (number of position coordinates)."""
-        return len(self.position)
-
-    @property
-    def lower(self) -> np.ndarray:
-        """Per-state lower bounds (``-inf`` where unbounded)."""
-        return self.state_bounds[:, 0] if self.state_bounds is not None else np.full(self.n, -np.inf)
-
-    @property
-    def upper(self) -> np.ndarray:
-        """Per-state upper bounds (``+inf`` where unbounded)."""
-        return self.state_bounds[:, 1] if self.state_bounds is not None else np.full(self.n, np.inf)
-
-    @property
-    def forced_steps(self) -> int:
-        """The last step whose position the inputs cannot change (0: only x0's).
-
-        ``P x_t = P A^t x̄ + Σ_{k<t} P A^{t-1-k} B u_k`` is input-independent iff
-        ``P A^j B = 0`` for every ``j < t``: for stlpy's lagged double integrator
-        (``P B = 0``) the position of step 1 is forced to ``p_0 + v_0``.
-        """
-        P = np.zeros((self.w, self.n))
-        P[np.arange(self.w), list(self.position)] = 1.0
-        M = P
-        for j in range(self.n):  # by Cayley-Hamilton, P A^j B = 0 for j < n implies it for every j
-            if np.any(np.abs(M @ self.B) > 0.0):
-                return j
-            M = M @ self.A
-        return 2**62  # the position never depends on the inputs: every step is forced
-
-    @property
-    def x0_position(self) -> np.ndarray:
-        """The workspace position of the start state, ``P x0``."""
-        return self.x0[list(self.position)]
-
-
-def reachable_box(dyn: Dynamics, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-    """A box containing every state reachable from ``x0`` in at most ``horizon`` steps.
-
-    .. math::
-
-        x_t = A^t \\bar x + \\sum_{k<t} A^{t-1-k} B u_k
-        \\;\\Rightarrow\\;
-        |x_t - A^t \\bar x| \\le \\bar u \\sum_{j<t} |A^j B|\\,\\mathbf 1
-
-    (entrywise absolute values), united over ``t = 0..horizon`` and intersected
-    with the state bounds (which only shrink the true reachable set further).
-    """
-    center = dyn.x0.copy()
-    radius = np.zeros(dyn.n)
-    power_B = dyn.B.copy()  # A^j B
-    lo, hi = center.copy(), center.copy()
-    for _ in range(horizon):
-        center = dyn.A @ center
-        radius = radius + dyn.u_max * np.abs(power_B).sum(axis=1)
-        power_B = dyn.A @ power_B
-        lo = np.minimum(lo, center - radius)
-        hi = np.maximum(hi, center + radius)
-    return np.maximum(lo, dyn.lower), np.minimum(hi, dyn.upper)
+    def of(cls, robot: Robot) -> "LpArrays":
+        """The arrays of ``robot``."""
+        n = robot.n
+        if robot.state_bounds is None:
+            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+        else:
+            lower, upper = robot.state_bounds[:, 0], robot.state_bounds[:, 1]
+        return cls(_readonly(lower), _readonly(upper), tuple(_readonly(C) for C in path_of(robot).middle),
+                   forced_steps(robot))

@@ -10,20 +10,16 @@ candidate that agrees with ``c_t`` on S (at the same bound and loop if the
 closure is used; at any shift if ``x_0`` is not used) has an LP whose
 restriction to that window contains the subsystem, so it is infeasible too.
 
-Methods:
+Methods (:data:`METHODS`, the planner's ``explain_method``):
 
-``trivial``  the seed's clause (V.5): the whole candidate (and its loop).
 ``prefix``   the seed's succinct clause ``¬ρ_0 ∨ … ∨ ¬ρ_{k*+1}``, where k* is the
              earliest infeasible transition: the smallest k whose prefix
              (steps 0..k+1, x0, no closure) is infeasible.  Computed soundly by
              bisection over the prefix length with warm-started LPs, guided by
              the Farkas ray of each infeasible solve (prefix infeasibility is
              monotone in k).  If the whole path is feasible, the closure is to
-             blame and the lemma is the trivial lasso clause.
-``prefix-seed``  the same clause with k* from the seed's single slack LP
-             (Problem 5.4 with (A.6), :mod:`ltlplan.continuous.seed`); its
-             answer is confirmed by an LP and replaced by ``prefix`` when the
-             slack LP fails numerically.
+             blame and the lemma is the seed's clause (V.5) for the lasso: the
+             whole candidate at its bound and loop.
 ``core``     an irreducible infeasible set of steps: drop the closure if it is
              not needed (then the lemma holds at every bound), drop ``x_0`` if
              it is not needed (then it holds at every time shift), start from
@@ -36,32 +32,44 @@ Methods:
              too (:mod:`ltlplan.continuous.generalize`: one LP each, within a
              budget equal to the LPs spent on the cores).  Several lemmas per
              candidate, so fewer candidates.
+
+Two strategies that lost every benchmark were removed (their measurements
+stay in ``docs/design-continuous.md``): ``trivial`` (V.5 for every candidate)
+and ``prefix-seed`` (k* from the seed's slack LP, Problem 5.4 with (A.6)).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ltlplan.continuous.generalize import generalize
 from ltlplan.continuous.lemma import Lemma
-from ltlplan.continuous.lp import Solver, System, ray_support
+from ltlplan.continuous.lp import CandidateSolver, System, ray_support
 from ltlplan.continuous.problem import ContinuousProblem
+from ltlplan.continuous.session import LpSession, session_for
 
-METHODS = ("trivial", "prefix", "prefix-seed", "core", "dilate")
+METHODS = ("prefix", "core", "dilate")
 
 
-class Explanation(tuple):
-    """A tuple of :class:`Lemma` with the cost of finding them (``lp_calls``, ``time_s``)."""
+@dataclass(frozen=True)
+class Explanation:
+    """The lemmas explaining a candidate (empty iff it is feasible) and what finding them cost.
 
+    Iterating over it, or taking its ``len``, goes over ``lemmas``.
+    """
+
+    lemmas: tuple[Lemma, ...]
     lp_calls: int
     time_s: float
 
-    def __new__(cls, lemmas=(), *, lp_calls: int = 0, time_s: float = 0.0):
-        self = super().__new__(cls, lemmas)
-        self.lp_calls = lp_calls
-        self.time_s = time_s
-        return self
+    def __iter__(self):
+        return iter(self.lemmas)
+
+    def __len__(self) -> int:
+        return len(self.lemmas)
 
 
-def full_system(solver: Solver) -> System:
+def full_system(solver: CandidateSolver) -> System:
     """The candidate's whole LP as a system."""
     return System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)
 
@@ -77,43 +85,41 @@ def explain(
     loop: int | None = None,
     *,
     method: str = "core",
-    solver: Solver | None = None,
+    session: LpSession | None = None,
 ) -> Explanation:
     """Lemmas explaining the infeasibility of the candidate ``cells`` / ``loop`` (empty if it is feasible).
 
-    ``method`` is one of :data:`METHODS`.  The LP calls made are counted in
-    ``problem.stats`` and returned on the :class:`Explanation`.
+    ``method`` is one of :data:`METHODS`.  ``session`` is the run's
+    :class:`~ltlplan.continuous.session.LpSession` (None: a new one for this
+    call); the LP calls made are counted in its stats and returned on the
+    :class:`Explanation`.
     """
     if method not in METHODS:
         raise ValueError(f"explain: method must be one of {METHODS}, not {method!r}")
-    calls0, time0 = problem.stats.calls, problem.stats.time_s
-    solver = solver or Solver.of(problem, cells, loop)
+    session = session_for(problem, session)
+    stats = session.stats
+    calls0, time0 = stats.calls, stats.time_s
+    solver = CandidateSolver.of(session, cells, loop)
     if solver.feasible(full_system(solver), purpose=method):
         lemmas = ()
-    elif method == "trivial":
-        lemmas = (trivial_lemma(solver),)
     elif method == "prefix":
         lemmas = (prefix_lemma(solver),)
-    elif method == "prefix-seed":
-        from ltlplan.continuous.seed import seed_prefix_lemma
-
-        lemmas = (seed_prefix_lemma(solver),)
     elif method == "core":
         lemmas = (core_lemma(solver),)
     else:
         lemmas = dilated_lemmas(solver, calls0, method)
-    return Explanation(lemmas, lp_calls=problem.stats.calls - calls0, time_s=problem.stats.time_s - time0)
+    return Explanation(tuple(lemmas), lp_calls=stats.calls - calls0, time_s=stats.time_s - time0)
 
 
-def trivial_lemma(solver: Solver, method: str = "trivial") -> Lemma:
-    """The clause (V.5): not this whole candidate (at this bound and loop for a lasso)."""
+def whole_candidate_lemma(solver: CandidateSolver, method: str) -> Lemma:
+    """The seed's clause (V.5): not this whole candidate (at this bound and loop for a lasso)."""
     lits = tuple(enumerate(solver.cells))
     if solver.loop is None:
         return Lemma(lits, method=method)
     return Lemma(lits, loop=solver.loop, bound=solver.K, method=method)
 
 
-def earliest_infeasible_prefix(solver: Solver, *, purpose: str = "prefix") -> int | None:
+def earliest_infeasible_prefix(solver: CandidateSolver, *, purpose: str = "prefix") -> int | None:
     """The smallest k in ``-1..K-1`` whose prefix (steps 0..k+1, x0) is infeasible; None if the whole path is feasible.
 
     Bisection on the monotone predicate "prefix k is infeasible", trying first
@@ -141,15 +147,15 @@ def _prefix_hint(out, lp) -> int | None:
     return None if support is None else support.last_step - 1
 
 
-def prefix_lemma(solver: Solver, method: str = "prefix") -> Lemma:
-    """The seed's succinct clause over ``ρ_0 .. ρ_{k*+1}`` (k* by bisection); the trivial lasso clause if the path is feasible."""
+def prefix_lemma(solver: CandidateSolver, method: str = "prefix") -> Lemma:
+    """The seed's succinct clause over ``ρ_0 .. ρ_{k*+1}`` (k* by bisection); the whole lasso (V.5) if the path is feasible."""
     k = earliest_infeasible_prefix(solver, purpose=method)
     if k is None:
-        return trivial_lemma(solver, method)
+        return whole_candidate_lemma(solver, method)
     return Lemma(tuple((t, solver.cells[t]) for t in range(k + 2)), method=method)
 
 
-def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -> Lemma:
+def core_lemma(solver: CandidateSolver, method: str = "core", *, keep_x0: bool = False) -> Lemma:
     """An irreducible infeasible set of steps (see the module docstring).
 
     ``keep_x0``: do not try to drop ``x_0`` (start from the earliest infeasible
@@ -183,7 +189,7 @@ def core_lemma(solver: Solver, method: str = "core", *, keep_x0: bool = False) -
 DILATION_BUDGET = 1.0
 
 
-def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple[Lemma, ...]:
+def dilated_lemmas(solver: CandidateSolver, calls0: int, method: str = "dilate") -> tuple[Lemma, ...]:
     """Both cores (shift-invariant, and from ``x_0``) and their time variants (:mod:`ltlplan.continuous.generalize`).
 
     The two cores answer different questions: a shift-invariant core holds at
@@ -193,22 +199,22 @@ def dilated_lemmas(solver: Solver, calls0: int, method: str = "dilate") -> tuple
     the double integrator favours the first, random systems with free
     internal states the second; both together are within ~25 % of the better
     one's LP count on either).  The dilation budget is the LPs spent so far
-    on this candidate (``calls0``: the problem's count before), so it at
+    on this candidate (``calls0``: the session's count before), so it at
     most doubles them.
     """
-    problem = solver.problem
+    stats = solver.session.stats
     lemmas = [core_lemma(solver, method)]
     if lemmas[0].shiftable:
         lemmas.append(core_lemma(solver, method, keep_x0=True))
-    budget = int(DILATION_BUDGET * (problem.stats.calls - calls0))
+    budget = int(DILATION_BUDGET * (stats.calls - calls0))
     for core in tuple(lemmas):
-        before = problem.stats.calls
-        lemmas.extend(generalize(problem, core, solver, budget=budget))
-        budget -= problem.stats.calls - before
+        before = stats.calls
+        lemmas.extend(generalize(core, solver, budget=budget))
+        budget -= stats.calls - before
     return tuple(lemmas)
 
 
-def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str, *, keep_x0: bool = False):
+def _start_set(solver: CandidateSolver, everything: frozenset, closure: bool, method: str, *, keep_x0: bool = False):
     """``(groups, shiftable)``: an infeasible start set for the trimming and the deletion filter.
 
     ``shiftable`` says whether it is infeasible without ``x0`` (free window
@@ -225,7 +231,7 @@ def _start_set(solver: Solver, everything: frozenset, closure: bool, method: str
     return frozenset(range(k + 2)), False
 
 
-def _trim_ends(solver: Solver, system, groups: frozenset, purpose: str, *, top: bool, closure: bool) -> tuple[frozenset, frozenset]:
+def _trim_ends(solver: CandidateSolver, system, groups: frozenset, purpose: str, *, top: bool, closure: bool) -> tuple[frozenset, frozenset]:
     """``(groups', ends)``: ``groups`` cut to its shortest infeasible run ``g[i:j]`` of the sorted steps, by bisection.
 
     "``g[i:]`` is infeasible" is monotone in i (a subset of a feasible system
@@ -261,7 +267,7 @@ def _trim_ends(solver: Solver, system, groups: frozenset, purpose: str, *, top: 
     return run, frozenset({g[i], g[j - 1]})
 
 
-def _shrink_to_ray(solver: Solver, system, groups: frozenset, purpose: str, solved) -> frozenset:
+def _shrink_to_ray(solver: CandidateSolver, system, groups: frozenset, purpose: str, solved) -> frozenset:
     """``groups`` (an infeasible set) cut down to its Farkas ray's support when that support is confirmed infeasible.
 
     ``solved`` is the ``(outcome, lp)`` of ``system(groups)``, solved with its ray.

@@ -1,4 +1,4 @@
-"""Two matrices for the same LP (see :mod:`ltlplan.continuous.lp` for the constraints).
+"""Two matrices for the same LP (see :mod:`ltlplan.continuous.candidate` for the constraints).
 
 **Condensed** (the default): the states are eliminated,
 
@@ -28,15 +28,20 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.lp import ARC, BOUND, CELL, CLOSE, DYN, SEG, UCOL, XCOL, CandidateLp, tight_steps
+from ltlplan.continuous.candidate import ARC, BOUND, CELL, CLOSE, DYN, SEG, UCOL, XCOL, CandidateLp, tight_steps
 from ltlplan.continuous.problem import ContinuousProblem
+from ltlplan.continuous.session import LpSession
 
 
-def assemble(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None, *, start: int | None) -> CandidateLp:
-    """The candidate's matrix in the problem's formulation (``start`` is ignored by the sparse form)."""
+def assemble(session: LpSession, cells: tuple[int, ...], loop: int | None, *, start: int | None) -> CandidateLp:
+    """The candidate's matrix in the problem's formulation (``start`` is ignored by the sparse form).
+
+    The condensed form copies its rows from the session's ``row_operators``.
+    """
+    problem = session.problem
     if problem.formulation == "sparse":
         return assemble_sparse(problem, cells, loop)
-    return assemble_condensed(problem, cells, loop, start=start or 0)
+    return assemble_condensed(session, cells, loop, start=start or 0)
 
 
 def _position_blocks(problem: ContinuousProblem, cells, start: int):
@@ -54,7 +59,7 @@ def _position_blocks(problem: ContinuousProblem, cells, start: int):
         yield t, CELL, -1, ("cell", c), lambda A=cell.A: _position_operator(problem, A), cell.b, problem.real[c]
     if problem.samples_only:
         return
-    arc = problem.dynamics.arc
+    arc = problem.arrays.arc
     for t in range(start, K):
         i, j = cells[t], cells[t + 1]
         if i != j:
@@ -110,40 +115,41 @@ class _RowPowers:
         return self._rev[:, (self._cap - d) * self.m :]
 
 
-def _row_powers(problem: ContinuousProblem, key, make_L) -> _RowPowers:
-    """The problem's cached :class:`_RowPowers` for ``key`` (``make_L()`` builds its operator)."""
-    cache = problem._cache.setdefault("condensed_rows", {})
+def _row_powers(session: LpSession, key, make_L) -> _RowPowers:
+    """The session's :class:`_RowPowers` for ``key`` (``make_L()`` builds its operator the first time)."""
+    cache = session.row_operators
     ops = cache.get(key)
     if ops is None:
-        dyn = problem.dynamics
-        ops = cache[key] = _RowPowers(make_L(), dyn.A, dyn.B)
+        robot = session.problem.robot
+        ops = cache[key] = _RowPowers(make_L(), robot.A, robot.B)
     return ops
 
 
 def _position_operator(problem: ContinuousProblem, A_rows: np.ndarray) -> np.ndarray:
     """``A_rows P``: rows over the workspace coordinates as rows over the state."""
-    L = np.zeros((A_rows.shape[0], problem.dynamics.n))
-    L[:, list(problem.dynamics.position)] = A_rows
+    L = np.zeros((A_rows.shape[0], problem.robot.n))
+    L[:, list(problem.robot.position)] = A_rows
     return L
 
 
-def assemble_condensed(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None, *, start: int = 0) -> CandidateLp:
+def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | None, *, start: int = 0) -> CandidateLp:
     """The condensed matrix for windows starting at ``start`` (see the module docstring).
 
-    Rows are copied from per-run caches of ``L A^j`` / ``L A^j B`` (:class:`_RowPowers`),
+    Rows are copied from the session's caches of ``L A^j`` / ``L A^j B`` (:class:`_RowPowers`),
     so a candidate costs one slice assignment per block.
     """
-    dyn = problem.dynamics
-    n, m, K, s = dyn.n, dyn.m, len(cells) - 1, start
+    problem = session.problem
+    robot, arrays = problem.robot, problem.arrays
+    n, m, K, s = robot.n, robot.m, len(cells) - 1, start
     blocks = []  # (ops, t, kind, other, lo, hi, real)
     for t, k, o, key, make_L, b_rows, real in _position_blocks(problem, cells, s):
-        ops = _row_powers(problem, key, make_L)
+        ops = _row_powers(session, key, make_L)
         blocks.append((ops, t, k, o, None, b_rows, real))  # lo None: -inf
-    finite = np.flatnonzero(np.isfinite(dyn.lower) | np.isfinite(dyn.upper))
+    finite = np.flatnonzero(np.isfinite(arrays.lower) | np.isfinite(arrays.upper))
     if len(finite):
-        ops = _row_powers(problem, ("bound",), lambda: np.eye(n)[finite])
+        ops = _row_powers(session, ("bound",), lambda: np.eye(n)[finite])
         for t in range(s + 1, K + 1):
-            blocks.append((ops, t, BOUND, -1, dyn.lower[finite], dyn.upper[finite], np.zeros(len(finite), bool)))
+            blocks.append((ops, t, BOUND, -1, arrays.lower[finite], arrays.upper[finite], np.zeros(len(finite), bool)))
     closure = loop is not None and loop >= s
     counts = [ops.L.shape[0] for ops, *_ in blocks] + ([n] if closure else [])
     M = np.zeros((sum(counts), n + 2 * m * K))
@@ -155,7 +161,7 @@ def assemble_condensed(problem: ContinuousProblem, cells: tuple[int, ...], loop:
             M[r : r + cnt, n + s * m : n + t * m] = ops.inputs(d)
         r += cnt
     if closure:  # x_K - x_l = 0
-        ops = _row_powers(problem, ("state",), lambda: np.eye(n))
+        ops = _row_powers(session, ("state",), lambda: np.eye(n))
         M[r:, :n] = ops.state(K - s) - ops.state(loop - s)
         M[r:, n + s * m : n + K * m] = ops.inputs(K - s)
         if loop > s:
@@ -186,10 +192,10 @@ def assemble_condensed(problem: ContinuousProblem, cells: tuple[int, ...], loop:
         X = np.full((K + 1, n), np.nan)
         X[s] = values[:n]
         for t in range(s, K):
-            X[t + 1] = dyn.A @ X[t] + dyn.B @ u[t]
+            X[t + 1] = robot.A @ X[t] + robot.B @ u[t]
         return X, u
 
-    return CandidateLp(
+    return CandidateLp.create(
         cells, loop, n, m, s, matrix,
         column(1, np.int8), column(0, np.int64), column(2, np.int64),
         lo, np.concatenate(his).astype(float) if his else np.zeros(0),
@@ -208,9 +214,8 @@ class _Triplets:
 
 def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None) -> CandidateLp:
     """The sparse matrix: columns ``x_0..x_K``, ``u^+``, ``u^-``; rows DYN, CELL, SEG, CLOSE."""
-    dyn = problem.dynamics
-    n, m, K = dyn.n, dyn.m, len(cells) - 1
-    pos = np.asarray(dyn.position)
+    robot = problem.robot
+    n, m, K = robot.n, robot.m, len(cells) - 1
     nx = n * (K + 1)
 
     def ucol(t, sign):
@@ -233,7 +238,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         nrows += count
 
     if K > 0:
-        Ac, Bc = _Triplets(dyn.A), _Triplets(dyn.B)
+        Ac, Bc = _Triplets(robot.A), _Triplets(robot.B)
         ts = np.arange(K)
         eye_r = (ts[:, None] * n + np.arange(n)[None, :]).ravel()
         eye_c = ((ts + 1)[:, None] * n + np.arange(n)[None, :]).ravel()
@@ -265,7 +270,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         u = values[nx : nx + m * K] - values[nx + m * K :]
         return X, u.reshape(K, m)
 
-    return CandidateLp(
+    return CandidateLp.create(
         cells, loop, n, m, None, matrix,
         np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
         np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),

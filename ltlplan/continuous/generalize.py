@@ -42,30 +42,31 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
 from ltlplan.continuous.lemma import Lemma
-from ltlplan.continuous.lp import Solver, System
-from ltlplan.continuous.problem import ContinuousProblem
+from ltlplan.continuous.lp import CandidateSolver, System
+from ltlplan.continuous.session import LpSession
 
 #: Steps a new witness candidate extends past its last literal.
 WITNESS_SLACK = 3
 
 
-def _hops_from(problem: ContinuousProblem, source: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(dist, pred)``: hop distances from ``source`` in the cell graph (inf if unreachable) and predecessors (cached)."""
-    cache = problem._cache.setdefault("hops", {})
+def _hops_from(session: LpSession, source: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(dist, pred)``: hop distances from ``source`` in the cell graph (inf if unreachable) and predecessors.
+
+    Kept in the session's ``hop_tables`` (one search per source cell and run).
+    """
+    cache = session.hop_tables
     if source not in cache:
-        graph = problem._cache.get("cell_graph")
-        if graph is None:
-            edges = np.array(list(problem.transitions), dtype=np.int64).reshape(-1, 2)
-            N = problem.num_cells
-            graph = sp.csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(N, N))
-            problem._cache["cell_graph"] = graph
+        problem = session.problem
+        edges = np.array(list(problem.transitions), dtype=np.int64).reshape(-1, 2)
+        N = problem.num_cells
+        graph = sp.csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(N, N))
         cache[source] = shortest_path(graph, directed=False, unweighted=True, indices=source, return_predecessors=True)
     return cache[source]
 
 
-def _path(problem: ContinuousProblem, a: int, b: int) -> list[int] | None:
+def _path(session: LpSession, a: int, b: int) -> list[int] | None:
     """A shortest path of cells from ``a`` to ``b`` (both included), or None if there is none."""
-    dist, pred = _hops_from(problem, b)
+    dist, pred = _hops_from(session, b)
     if not np.isfinite(dist[a]):
         return None
     path = [a]
@@ -74,13 +75,13 @@ def _path(problem: ContinuousProblem, a: int, b: int) -> list[int] | None:
     return path
 
 
-def _leg(problem: ContinuousProblem, a: int, b: int, steps: int) -> list[int] | None:
+def _leg(session: LpSession, a: int, b: int, steps: int) -> list[int] | None:
     """Cells for the ``steps`` steps after ``a`` ending in ``b``: a shortest path with the slack split around it.
 
     Half of the spare steps hold ``a``, half hold ``b``, so that the same
     witness serves the variants that move either literal a little.
     """
-    path = _path(problem, a, b)
+    path = _path(session, a, b)
     if path is None or len(path) - 1 > steps:
         return None
     if a == b:
@@ -89,7 +90,7 @@ def _leg(problem: ContinuousProblem, a: int, b: int, steps: int) -> list[int] | 
     return [a] * (slack - slack // 2) + path[1:-1] + [b] * (slack // 2 + 1)
 
 
-def witness_cells(problem: ContinuousProblem, literals, start: int | None = None, *, length: int = 0) -> tuple[int, ...] | None:
+def witness_cells(session: LpSession, literals, start: int | None = None, *, length: int = 0) -> tuple[int, ...] | None:
     """A cell sequence through every literal ``(t, a)`` (``c_t = a``), or None if the cell graph cannot realise it.
 
     The sequence covers steps ``0..max(t_m, length - 1)`` (it holds the last
@@ -109,7 +110,7 @@ def witness_cells(problem: ContinuousProblem, literals, start: int | None = None
     else:
         seq, at, rest = [start], 0, lits
     for t, a in rest:
-        leg = _leg(problem, seq[-1], a, t - at)
+        leg = _leg(session, seq[-1], a, t - at)
         if leg is None:
             return None
         seq += leg
@@ -121,11 +122,11 @@ def witness_cells(problem: ContinuousProblem, literals, start: int | None = None
 class _Witnesses:
     """Solvers of witness candidates, reused for every variant whose literals they carry (warm-started)."""
 
-    def __init__(self, problem: ContinuousProblem, first: Solver, offset: int, *, shiftable: bool, start_cell: int, bound: int) -> None:
-        self.problem, self.shiftable, self.start_cell, self.bound = problem, shiftable, start_cell, bound
-        self.solvers: list[tuple[Solver, int]] = [(first, offset)]
+    def __init__(self, first: CandidateSolver, offset: int, *, shiftable: bool, start_cell: int, bound: int) -> None:
+        self.session, self.shiftable, self.start_cell, self.bound = first.session, shiftable, start_cell, bound
+        self.solvers: list[tuple[CandidateSolver, int]] = [(first, offset)]
 
-    def system(self, lits) -> tuple[Solver, System] | None:
+    def system(self, lits) -> tuple[CandidateSolver, System] | None:
         """A solver and the subsystem of it that is exactly ``lits``'s LP; None if the cell graph cannot realise ``lits``."""
         for solver, offset in self.solvers:
             if lits[-1][0] + offset <= solver.K and all(solver.cells[t + offset] == a for t, a in lits):
@@ -133,10 +134,10 @@ class _Witnesses:
         # A few steps past the last literal serve the variants that move it later; more would
         # only enlarge every LP solved on this witness (its columns stay in the model).
         length = min(self.bound, lits[-1][0] + WITNESS_SLACK) + 1
-        cells = witness_cells(self.problem, lits, None if self.shiftable else self.start_cell, length=length)
+        cells = witness_cells(self.session, lits, None if self.shiftable else self.start_cell, length=length)
         if cells is None:
             return None
-        solver = Solver(self.problem, cells)
+        solver = CandidateSolver(self.session, cells)
         self.solvers.append((solver, 0))
         return solver, self._system(lits, 0)
 
@@ -165,7 +166,7 @@ def _variants(times: tuple[int, ...], shiftable: bool) -> list[tuple[int, ...]]:
     return list(dict.fromkeys(out))
 
 
-def generalize(problem: ContinuousProblem, lemma: Lemma, solver: Solver, *, budget: int, purpose: str = "generalize") -> list[Lemma]:
+def generalize(lemma: Lemma, solver: CandidateSolver, *, budget: int, purpose: str = "generalize") -> list[Lemma]:
     """Infeasible time variants of ``lemma`` (not ``lemma`` itself), found with at most ``budget`` LPs.
 
     ``lemma`` is a core of the candidate of ``solver`` (its bound K limits the
@@ -178,7 +179,7 @@ def generalize(problem: ContinuousProblem, lemma: Lemma, solver: Solver, *, budg
     offset = lemma.literals[0][0] if shiftable else 0
     cells = tuple(c for _, c in lemma.literals)
     times0 = tuple(t - offset for t, _ in lemma.literals)
-    witnesses = _Witnesses(problem, solver, offset, shiftable=shiftable, start_cell=solver.cells[0], bound=solver.K)
+    witnesses = _Witnesses(solver, offset, shiftable=shiftable, start_cell=solver.cells[0], bound=solver.K)
     seen = {times0}
     queue = deque([times0])
     found: list[Lemma] = []

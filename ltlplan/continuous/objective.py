@@ -37,14 +37,17 @@ from __future__ import annotations
 
 import time
 
+import clarabel
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.backends import HighsSession, TimeLimitReached, _split_rows, time_left
-from ltlplan.continuous.check import LpResult, _quality
-from ltlplan.continuous.lp import UCOL, XCOL, Solver, System, effort_cost, layout, system_bounds
+from ltlplan.continuous.backends import HighsSession, time_left
+from ltlplan.continuous.candidate import UCOL, XCOL
+from ltlplan.continuous.check import LpResult, quality
+from ltlplan.continuous.lp import CandidateSolver, System, effort_cost, system_bounds
 from ltlplan.continuous.problem import RELATIVE_MARGIN, ContinuousProblem, default_margin
-from ltlplan.errors import SolverError
+from ltlplan.continuous.session import LpSession, session_for
+from ltlplan.errors import SolverError, TimeLimitReached
 
 OBJECTIVES = ("none", "effort", "energy", "clearance")
 #: The planner's default (docs/design-continuous.md, "Objectives"): the check LP's own cost, so no re-solve.
@@ -56,32 +59,39 @@ ROW_TOLERANCE = 1e-9
 
 
 def optimize(problem: ContinuousProblem, cells, loop: int | None, objective: str, *,
-             fallback: LpResult | None = None, deadline: float | None = None) -> LpResult:
+             fallback: LpResult | None = None, deadline: float | None = None,
+             session: LpSession | None = None) -> LpResult:
     """The candidate's trajectory optimal for ``objective`` (see the module docstring).
 
-    ``deadline`` (a ``time.perf_counter()`` instant, default the problem's)
+    ``deadline`` (a ``time.perf_counter()`` instant, default the session's)
     limits the solve.  On a numerical failure, the time limit, or a solution
     that leaves the exact cells, returns ``fallback`` (or an infeasible
-    :class:`LpResult` when there is none) and counts the event.
+    :class:`LpResult` when there is none) and counts the event in the
+    session's stats.
     """
-    result, reason = attempt(problem, cells, loop, objective, deadline=deadline)
+    session = session_for(problem, session)
+    result, reason = attempt(problem, cells, loop, objective, deadline=deadline, session=session)
     if result is not None:
         return result
-    problem.stats.count(f"objective_{objective}_failed")
+    session.stats.count(f"objective_{objective}_failed")
     if fallback is not None:
         return fallback
     return LpResult(False, tuple(int(c) for c in cells), loop, None, None, 0.0)
 
 
 def attempt(problem: ContinuousProblem, cells, loop: int | None, objective: str, *,
-            deadline: float | None = None) -> tuple[LpResult | None, str | None]:
-    """``(result, None)`` for an optimal feasible trajectory, or ``(None, why not)``."""
+            deadline: float | None = None, session: LpSession | None = None) -> tuple[LpResult | None, str | None]:
+    """``(result, None)`` for an optimal feasible trajectory, or ``(None, why not)``.
+
+    The solve is recorded in the stats of ``session`` (None: a new one).
+    """
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
-    solver = Solver.of(problem, cells, loop)
+    session = session_for(problem, session)
+    solver = CandidateSolver.of(session, cells, loop)
     lp = solver.lp
     system = System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)
-    deadline = problem.deadline if deadline is None else deadline
+    deadline = session.deadline if deadline is None else deadline
     t0 = time.perf_counter()
     try:
         time_left(deadline)
@@ -97,17 +107,17 @@ def attempt(problem: ContinuousProblem, cells, loop: int | None, objective: str,
     except SolverError as exc:
         return None, f"the solver failed: {exc}"
     seconds = time.perf_counter() - t0
-    problem.stats.record(f"objective_{objective}", seconds)
+    session.stats.record(f"objective_{objective}", seconds)
     if values is None:
         return None, "the solver found the candidate's program infeasible (a numerical failure: check found it feasible)"
     if not np.all(np.isfinite(values)):
         return None, "the solver returned non-finite values"
     X0 = (lp.col_kind == XCOL) & (lp.col_step == 0)
     values = values.copy()
-    values[X0] = problem.dynamics.x0
+    values[X0] = problem.robot.x0
     X, U = lp.recover(values)
-    X[0] = problem.dynamics.x0
-    residual, clearance = _quality(problem, lp, X, U)
+    X[0] = problem.robot.x0
+    residual, clearance = quality(problem, lp, X, U)
     scale = max(1.0, float(np.max(np.abs(X))))
     if not (clearance >= -ROW_TOLERANCE * scale and residual <= 1e-7 * scale):
         return None, f"the solution leaves the exact constraints (clearance {clearance:.3g}, residual {residual:.3g})"
@@ -158,14 +168,20 @@ def energy_program(problem: ContinuousProblem, lp, system: System):
     return P, q, Mr, row_lo, row_hi, lo, hi, xcols, plus, minus
 
 
+def _split_rows(row_lo: np.ndarray, row_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Masks of the equality rows, the rows with a finite upper bound only, and those with a finite lower bound only."""
+    eq = np.isfinite(row_lo) & (row_lo == row_hi)
+    ub = np.isfinite(row_hi) & ~eq
+    lb = np.isfinite(row_lo) & ~eq
+    return eq, ub, lb
+
+
 def _solve_energy(problem, lp, system, deadline) -> np.ndarray | None:
     """Clarabel on :func:`energy_program`; the merged solution written back as ``u^± = max(±u, 0)``."""
-    import clarabel
-
     P, q, M, row_lo, row_hi, col_lo, col_hi, xcols, plus, minus = energy_program(problem, lp, system)
     csr = M.tocsr()
     ncol = csr.shape[1]
-    eq, ub, lb = _split_rows(csr, row_lo, row_hi)
+    eq, ub, lb = _split_rows(row_lo, row_hi)
     eye = sp.identity(ncol, format="csr")
     fixed = np.isfinite(col_lo) & (col_lo == col_hi)
     cub = np.isfinite(col_hi) & ~fixed
@@ -211,7 +227,7 @@ def clearance_program(problem: ContinuousProblem, lp, system: System):
     """
     row_lo, row_hi, col_lo, col_hi = system_bounds(lp, problem, System(system.groups, system.use_x0, system.closure,
                                                                         tightened=False))
-    tight = layout(lp).tight.astype(float)
+    tight = lp.layout.tight.astype(float)
     M = sp.hstack([lp.matrix, sp.csc_matrix(tight[:, None])]).tocsc()
     cap = max(problem.margin, default_margin(problem.cells) / RELATIVE_MARGIN)
     col_lo = np.append(col_lo, problem.margin)

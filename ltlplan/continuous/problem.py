@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterable, Mapping
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ltlplan.abstraction.cells import Cell
-from ltlplan.continuous.dynamics import Dynamics
+from ltlplan.continuous.dynamics import LpArrays, as_robot
 from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
 from ltlplan.errors import warn
+from ltlplan.world.models import Robot
 
-SOLVERS = ("auto", "highs", "scipy", "clarabel")
 OBJECTIVES = ("effort", "feasibility")
 FORMULATIONS = ("condensed", "sparse")
 
@@ -51,41 +51,6 @@ def default_margin(cells: Iterable[Cell]) -> float:
     return RELATIVE_MARGIN * max(1.0, scale)
 
 
-@dataclass
-class LpStats:
-    """Counts of LP solves and their time, per purpose (``check``, ``prefix``, ``core``, ...).
-
-    The one mutable part of a :class:`ContinuousProblem`: every solve made for
-    the problem is recorded here.
-    """
-
-    calls: int = 0
-    time_s: float = 0.0
-    by_purpose: dict[str, list] = field(default_factory=dict)
-    events: dict[str, int] = field(default_factory=dict)
-
-    def record(self, purpose: str, seconds: float) -> None:
-        """Count one solve of ``seconds`` made for ``purpose``."""
-        self.calls += 1
-        self.time_s += seconds
-        entry = self.by_purpose.setdefault(purpose, [0, 0.0])
-        entry[0] += 1
-        entry[1] += seconds
-
-    def count(self, event: str) -> None:
-        """Count a noteworthy event (a fallback, a disagreement)."""
-        self.events[event] = self.events.get(event, 0) + 1
-
-    def as_dict(self) -> dict:
-        """A JSON-friendly summary."""
-        return {
-            "lp_calls": self.calls,
-            "lp_time_s": self.time_s,
-            **{f"lp_calls_{k}": v[0] for k, v in self.by_purpose.items()},
-            **self.events,
-        }
-
-
 def _edges_of(adjacency) -> list[tuple[int, int]]:
     """The edge pairs ``(i, j)`` of ``adjacency``, or an error saying what it should be."""
     try:
@@ -96,38 +61,35 @@ def _edges_of(adjacency) -> list[tuple[int, int]]:
 
 @dataclass(frozen=True, eq=False)
 class ContinuousProblem:
-    """Everything CON-PLAN needs about one run: built once, then every LP is assembled from it.
+    """Everything CON-PLAN needs about one run: built once, immutable, then every LP is assembled from it.
 
+    ``robot`` is the :class:`~ltlplan.world.Robot` and ``arrays`` what the LP
+    rows derive from it (:class:`~ltlplan.continuous.dynamics.LpArrays`).
     ``cells[i]`` is the cell with id i; ``transitions[(i, j)]`` (i < j) holds the
     segment-safe rows ``Q_ij`` of each pair of cells sharing a hyperplane (see
     :mod:`ltlplan.continuous.transitions`).  Options: ``samples_only`` (the
     seed's semantics: cells at the samples only, no segment constraints),
     ``margin`` (δ: every sample row for steps t >= 1 is tightened to
-    ``A p <= b - δ``), ``solver`` (``"highs"``, ``"scipy"`` or ``"clarabel"``;
-    ``build(solver="auto")`` takes highspy when installed, else scipy)
-    ``objective`` (``"effort"``: minimise ``Σ_t |u_t|_1``; ``"feasibility"``:
-    none) and ``formulation`` (``"condensed"``: states eliminated; ``"sparse"``:
-    states as variables; see :mod:`ltlplan.continuous.formulations`).
+    ``A p <= b - δ``), ``objective`` (``"effort"``: minimise ``Σ_t |u_t|_1``;
+    ``"feasibility"``: none) and ``formulation`` (``"condensed"``: states
+    eliminated; ``"sparse"``: states as variables; see
+    :mod:`ltlplan.continuous.formulations`).  The LPs are solved with HiGHS
+    (:mod:`ltlplan.continuous.backends`).
 
-    The problem is immutable except for two run-time parts that never change
-    an LP's meaning: ``stats`` (counts of LP solves) and a private cache
-    (row blocks shared by candidates, the last candidate's solver, the cell
-    graph and its hop distances for :mod:`~ltlplan.continuous.generalize`,
-    and the deadline of :meth:`set_deadline`).
+    What changes while a run solves (deadline, LP counts, caches) is not here:
+    it is the run's :class:`~ltlplan.continuous.session.LpSession`.
     """
 
-    dynamics: Dynamics
+    robot: Robot
+    arrays: LpArrays
     cells: tuple[Cell, ...]
     transitions: Mapping[tuple[int, int], Transition]
     #: ``real[i][k]``: row k of cell i gets the margin (see :func:`real_rows`).
     real: tuple[np.ndarray, ...] = ()
     samples_only: bool = False
     margin: float = 0.0
-    solver: str = "highs"
     objective: str = "effort"
     formulation: str = "condensed"
-    stats: LpStats = field(default_factory=LpStats, compare=False)
-    _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def build(
@@ -138,12 +100,15 @@ class ContinuousProblem:
         adjacency=None,
         samples_only: bool = False,
         margin: float | None = None,
-        solver: str = "auto",
         objective: str = "effort",
         formulation: str = "condensed",
         atoms=None,
     ) -> "ContinuousProblem":
-        """Build the problem for ``robot`` (any object with the :class:`Dynamics` attributes) over ``cells``.
+        """Build the problem for ``robot`` over ``cells``.
+
+        ``robot`` is a :class:`~ltlplan.world.Robot`, or any object with its
+        fields ``A, B, position, x0, u_max`` (optionally ``state_bounds``,
+        ``dt``, ``model``), which is converted to one (and validated there).
 
         ``cells`` is a sequence of :class:`Cell` (``cells[i].id == i``) or a
         networkx graph whose nodes ``0..N-1`` carry ``"cell"`` data (its edges
@@ -162,22 +127,17 @@ class ContinuousProblem:
             if adjacency is None:
                 adjacency = list(graph.edges)
         cells = tuple(cells)
-        dyn = Dynamics.from_robot(robot)
-        if solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, not {solver!r}")
+        robot = as_robot(robot)
         if objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, not {objective!r}")
         if formulation not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, not {formulation!r}")
-        if solver == "auto":
-            solver = "highs" if _has_highspy() else "scipy"
-        elif solver == "highs" and not _has_highspy():  # pragma: no cover - depends on the installation
-            raise ValueError("solver 'highs' needs the highspy package (pip install highspy)")
         for i, c in enumerate(cells):
             if c.id != i:
                 raise ValueError(f"cells: the cell at index {i} has id {c.id}; ids must be 0..N-1 in order")
-            if c.dim != dyn.w:
-                raise ValueError(f"cells: cell {i} is {c.dim}-dimensional but the robot has {dyn.w} position coordinates")
+            if c.dim != len(robot.position):
+                raise ValueError(f"cells: cell {i} is {c.dim}-dimensional but the robot has {len(robot.position)} "
+                                 "position coordinates")
         if margin is None:
             margin = default_margin(cells)
         if not (np.isfinite(margin) and margin >= 0):
@@ -198,24 +158,8 @@ class ContinuousProblem:
                      "allowed through their common boundary")
         for arr in real:
             arr.setflags(write=False)
-        return cls(dyn, cells, transitions, tuple(real), samples_only, float(margin), solver, objective, formulation)
-
-    def set_deadline(self, deadline: float | None) -> None:
-        """Limit every later LP solve of this problem to end by ``deadline`` (a ``time.perf_counter()`` instant).
-
-        ``None`` removes the limit.  A solve started after the deadline, or cut
-        by the solver's time limit, raises
-        :class:`~ltlplan.continuous.backends.TimeLimitReached` instead of
-        answering; the retry chain and every back end obey it.
-        """
-        if deadline is not None and (isinstance(deadline, bool) or not isinstance(deadline, (int, float)) or np.isnan(deadline)):
-            raise ValueError(f"deadline must be a time.perf_counter() instant or None, not {deadline!r}")
-        self._cache["deadline"] = None if deadline is None else float(deadline)
-
-    @property
-    def deadline(self) -> float | None:
-        """The instant set by :meth:`set_deadline` (None: no limit)."""
-        return self._cache.get("deadline")
+        return cls(robot, LpArrays.of(robot), cells, transitions, tuple(real), samples_only, float(margin), objective,
+                   formulation)
 
     @property
     def num_cells(self) -> int:
@@ -278,14 +222,6 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
             real[k] = not (face > 0 and shared[i][k] >= face * (1 - 1e-9))
         out.append(real)
     return tuple(out)
-
-
-def _has_highspy() -> bool:
-    try:
-        import highspy  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def _hyperplane_neighbours(cells: tuple[Cell, ...], scale: float) -> list[tuple[int, int]]:

@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-from ltlplan.continuous.dynamics import Dynamics
+from ltlplan.continuous.dynamics import forced_steps
 from ltlplan.continuous.objective import OBJECTIVES, attempt
 from ltlplan.world.paths import path_of
 
@@ -121,7 +121,7 @@ def clearance(plan, world, atoms=None, ctrl=None) -> dict:
     walls = free.boundary
     borders = {r: world.regions[r].geometry.boundary for r in names}
     robot = world.robot
-    forced = Dynamics.from_robot(robot).forced_steps
+    forced = forced_steps(robot)
     P = plan.states[:, list(robot.position)]
     inf = float("inf")
     free_d, region_d = inf, inf
@@ -146,13 +146,15 @@ def clearance(plan, world, atoms=None, ctrl=None) -> dict:
             "min_clearance_regions": region_d}
 
 
-def finish(found, *, problem, world, formula, objective: str, rebuild, verify, extra: dict):
+def finish(found, *, problem, session, world, formula, objective: str, rebuild, verify, extra: dict):
     """The plan to return for the verified ``found``: re-solved for ``objective`` when that helps and verifies.
 
     ``none`` and ``effort`` are the search's own LP objective (nothing to
     re-solve); ``energy`` and ``clearance`` re-solve ``found``'s candidate
     (same cells, bound and loop) with :func:`~ltlplan.continuous.objective.attempt`
-    within the planner's time limit plus :data:`OBJECTIVE_GRACE_S`.  The
+    within the planner's time limit (``session.deadline``, the run's
+    :class:`~ltlplan.continuous.LpSession`, whose stats count the solve) plus
+    :data:`OBJECTIVE_GRACE_S`.  The
     result replaces ``found`` only if ``verify(plan)`` accepts it
     (``rebuild(result)`` makes the plan); otherwise ``found`` is kept and
     ``objective_status`` says why.  With ``clearance``, ``clearance_margin``
@@ -172,10 +174,10 @@ def finish(found, *, problem, world, formula, objective: str, rebuild, verify, e
     t0 = time.perf_counter()
     chosen, status = found, "optimal" if objective != "none" else "feasible (no objective)"
     if objective in ("energy", "clearance"):
-        deadline = max(problem.deadline if problem.deadline is not None else -np.inf, time.perf_counter() + OBJECTIVE_GRACE_S)
-        result, why = attempt(problem, found.cells, found.loop, objective, deadline=deadline)
+        deadline = max(session.deadline if session.deadline is not None else -np.inf, time.perf_counter() + OBJECTIVE_GRACE_S)
+        result, why = attempt(problem, found.cells, found.loop, objective, deadline=deadline, session=session)
         if result is None:
-            problem.stats.count(f"objective_{objective}_failed")
+            session.stats.count(f"objective_{objective}_failed")
             status = f"kept the search's plan: {why}"
         else:
             candidate = rebuild(result)
@@ -185,7 +187,7 @@ def finish(found, *, problem, world, formula, objective: str, rebuild, verify, e
                 if objective == "clearance":  # the certified margin (the LP's r), next to the exact measure
                     extra["clearance_margin"] = result.objective
             else:
-                problem.stats.count(f"objective_{objective}_failed")
+                session.stats.count(f"objective_{objective}_failed")
                 status = f"kept the search's plan: the optimized trajectory failed verification ({verdict.violation})"
     extra["objective"] = objective
     extra["objective_status"] = status

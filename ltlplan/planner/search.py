@@ -29,7 +29,8 @@ from typing import Callable
 import numpy as np
 
 from ltlplan.abstraction import abstract, locate
-from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain, formulation_for
+from ltlplan.continuous import METHODS, ContinuousProblem, LpSession, TimeLimitReached, check, explain, formulation_for
+from ltlplan.continuous.dynamics import forced_steps
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
 from ltlplan.discrete import BmcEncoder, ReachEncoder, graph_satisfiable, reach_avoid_form
 from ltlplan.discrete.ltlf import SEMANTICS, LtlfEncoder, graph_satisfiable_ltlf, warn_meaningless
@@ -41,7 +42,8 @@ from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import Formula, Next
 
-EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
+#: The counterexample methods: those of :func:`ltlplan.continuous.explain`.
+EXPLAIN_METHODS = METHODS
 #: ``"shortest"``: the seed's Algorithm 1, the plan at the shortest bound that has one;
 #: ``"first"``: the first verified plan found (see :func:`plan`).
 MODES = ("first", "shortest")
@@ -167,12 +169,12 @@ def plan(
     initial, start_letter = _initial_cells(world, graph, exact=ltlf)
     stats.extra.update(cells=len(cells), edges=graph.number_of_edges())
 
-    problem = None
+    session = None
 
     def answer(status: str, horizon: int, **kw) -> Plan:
         stats.time_total_s = time.perf_counter() - start
-        if problem is not None:  # the LP calls by purpose (check, core, generalize, ...) and numerical events
-            stats.extra.update({k: v for k, v in problem.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")})
+        if session is not None:  # the LP calls by purpose (check, core, generalize, ...) and numerical events
+            stats.extra.update({k: v for k, v in session.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")})
         return Plan(status=status, spec=spec_text, horizon=horizon, dynamics=_dynamics(robot), stats=stats.as_dict(),
                     semantics=semantics, end=end, **kw)
 
@@ -193,14 +195,14 @@ def plan(
     n = np.asarray(robot.A).shape[0]
     problem = ContinuousProblem.build(robot, graph, samples_only=samples_only, formulation=formulation_for(n),
                                       atoms=atoms(formula), objective=SEARCH_OBJECTIVE[objective])
-    finish = functools.partial(_finish, problem=problem, world=world, formula=formula, objective=objective,
-                               samples_only=samples_only, answer=answer, end=end, stats=stats)
-    problem.set_deadline(deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
+    session = LpSession(problem, deadline=deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
+    finish = functools.partial(_finish, problem=problem, session=session, world=world, formula=formula,
+                               objective=objective, samples_only=samples_only, answer=answer, end=end, stats=stats)
     stats.extra["lower_bound"] = 0
     upper = None  # a verified plan of the timing search: the answer of the first mode, an upper bound for the shortest
     if not ltlf and stutter_invariant(formula):
         try:
-            upper = _timed_plan(problem, world, formula, witness, free_end=free_end, samples_only=samples_only,
+            upper = _timed_plan(problem, world, formula, witness, session=session, free_end=free_end, samples_only=samples_only,
                                 deadline=deadline, stats=stats, answer=answer, max_horizon=max_horizon, finish=finish)
         except TimeLimitReached:
             stats.extra["stopped_in"] = "lp"
@@ -211,7 +213,7 @@ def plan(
     if encoding == "reach" and reach is None:
         raise SpecError(f"{spec_text} is not a reach-avoid formula (F goal or !avoid U goal)")
     stay = not free_end
-    forced, letters = _forced_cells(world, graph, problem.dynamics)
+    forced, letters = _forced_cells(world, graph, problem.robot)
     if start_letter is not None:
         letters[0] = start_letter
     # The reach-avoid shapes (F Q, P U Q, propositional P, Q) mean the same on finite runs.
@@ -251,7 +253,7 @@ def plan(
                     if cand is None:
                         return None
                     t = time.perf_counter()
-                    result = check(problem, cand.cells, cand.loop)
+                    result = check(problem, cand.cells, cand.loop, session=session)
                     stats.lp_calls += 1
                     stats.time_lp_s += time.perf_counter() - t
                     if result.feasible:
@@ -269,7 +271,7 @@ def plan(
                         stats.clauses_learned += 1
                         continue
                     t = time.perf_counter()
-                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
+                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method, session=session)
                     stats.lp_calls += lemmas.lp_calls
                     stats.time_lp_s += time.perf_counter() - t
                     for lemma in lemmas:
@@ -395,7 +397,7 @@ def _forced_cells(world, graph, dynamics) -> tuple[dict[int, list[int]], dict[in
     containing it, with the step's letter fixed to those labels.
     """
     cells, letters = {}, {}
-    last = min(dynamics.forced_steps, dynamics.n)
+    last = min(forced_steps(dynamics), dynamics.n)
     x = dynamics.x0
     for t in range(1, last + 1):
         x = dynamics.A @ x
@@ -434,7 +436,7 @@ def stutter_invariant(formula: Formula) -> bool:
     return True
 
 
-def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, deadline, stats, answer,
+def _timed_plan(problem, world, formula, witness, *, session, free_end, samples_only, deadline, stats, answer,
                 max_horizon=None, finish=lambda found: found) -> Plan | None:
     """The first mode: the witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
 
@@ -451,10 +453,10 @@ def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, dea
         shapes.append(dict(loop_visit=None) if free_end else dict(rest=True))
     shapes.append(dict(loop_visit=loop_visit))
     t0 = time.perf_counter()
-    calls0 = problem.stats.calls
+    calls0 = session.stats.calls
     try:
         for shape in shapes:
-            timing = retime(problem, visits, deadline=deadline, **shape,
+            timing = retime(problem, visits, deadline=deadline, session=session, **shape,
                             **({} if max_horizon is None else {"max_total": max_horizon + 1}))
             if timing is None:
                 continue
@@ -464,7 +466,7 @@ def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, dea
             # plan found in 0.4 s is not held back for seconds of shortening (maze4 at dt 0.5 under load:
             # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
             found_in = time.perf_counter() - stats.started
-            timing = compress(problem, timing, deadline=min(deadline, time.perf_counter() + max(
+            timing = compress(problem, timing, session=session, deadline=min(deadline, time.perf_counter() + max(
                 SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)))
             if max_horizon is not None and timing.K > max_horizon:
                 continue
@@ -473,7 +475,7 @@ def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, dea
             verdict = verify_plan(found, world, formula, samples_only=samples_only)
             stats.time_verify_s += time.perf_counter() - t
             if verdict.ok:
-                stats.lp_calls += problem.stats.calls - calls0
+                stats.lp_calls += session.stats.calls - calls0
                 stats.time_lp_s += time.perf_counter() - t0
                 stats.extra["timing_visits"] = len(visits)
                 stats.extra["time_timing_s"] = time.perf_counter() - t0
@@ -483,14 +485,14 @@ def _timed_plan(problem, world, formula, witness, *, free_end, samples_only, dea
             stats.extra.setdefault("verification_messages", []).append(verdict.violation)
     finally:
         stats.extra["time_timing_s"] = time.perf_counter() - t0
-    stats.lp_calls += problem.stats.calls - calls0
+    stats.lp_calls += session.stats.calls - calls0
     return None
 
 
-def _finish(found, *, problem, world, formula, objective, samples_only, answer, end, stats) -> Plan:
+def _finish(found, *, problem, session, world, formula, objective, samples_only, answer, end, stats) -> Plan:
     """``found`` (verified) re-solved for ``objective`` if that verifies too, its quality in the stats."""
     return quality.finish(
-        found, problem=problem, world=world, formula=formula, objective=objective, extra=stats.extra,
+        found, problem=problem, session=session, world=world, formula=formula, objective=objective, extra=stats.extra,
         rebuild=lambda result: _make_plan(answer, found.cells, found.loop, result, world, end),
         verify=lambda p: verify_plan(p, world, formula, samples_only=samples_only),
     )

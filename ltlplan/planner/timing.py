@@ -55,10 +55,11 @@ visit) expand the visits into the candidate
   one :func:`~ltlplan.continuous.check`, never returning anything but a
   timing whose LP was solved feasible.
 
-Side effects on ``problem``: LP solves are counted in ``problem.stats``
-(purposes ``"check"`` and ``"timing"``), :meth:`Solver.of` replaces the
-problem's cached last solver, and a ``deadline`` given here applies to the
-problem's LPs during the call only (the problem's own deadline is restored).
+Side effects on the ``session`` (the run's :class:`~ltlplan.continuous.LpSession`;
+None: a new one per call): LP solves are counted in ``session.stats``
+(purposes ``"check"`` and ``"timing"``), the session's last candidate solver
+is replaced, and a ``deadline`` given here applies to the session's LPs
+during the call only (the session's own deadline is restored).
 """
 
 from __future__ import annotations
@@ -70,9 +71,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ltlplan.continuous import ContinuousProblem, LpResult, TimeLimitReached, check
+from ltlplan.continuous import ContinuousProblem, LpResult, LpSession, TimeLimitReached, check
 from ltlplan.continuous.explain import earliest_infeasible_prefix, prefix_system
-from ltlplan.continuous.lp import Solver
+from ltlplan.continuous.lp import CandidateSolver
+from ltlplan.continuous.session import session_for
 
 #: Samples a timing may have at most, by default (a robot at dt 0.1 s over a long mission needs ~500).
 MAX_TOTAL = 2000
@@ -227,7 +229,7 @@ def _rest_to_rest_steps(problem: ContinuousProblem, limit: int) -> np.ndarray:
     braking: ``reach(T) = 2 min_q r_q(floor(T/2))``, exact for the double
     integrator up to one step, a scale estimate for other systems.
     """
-    dyn = problem.dynamics
+    dyn = problem.robot
     P = list(dyn.position)
     power = dyn.B.copy()
     r = np.zeros(len(P))
@@ -254,7 +256,7 @@ def estimate(problem: ContinuousProblem, visits: Sequence[int], loop_visit: int 
     reach = _rest_to_rest_steps(problem, max_total)
     out = []
     for i, v in enumerate(visits):
-        entry = problem.dynamics.x0_position if i == 0 else _portal(problem, visits[i - 1], v)
+        entry = problem.robot.p0 if i == 0 else _portal(problem, visits[i - 1], v)
         if i < m:
             nxt = visits[i + 1]
         elif loop_visit is not None and visits[loop_visit] != v:
@@ -272,23 +274,23 @@ def estimate(problem: ContinuousProblem, visits: Sequence[int], loop_visit: int 
 
 
 class _Clock:
-    """The caller's deadline, applied to the problem's LPs for the duration of a call (then restored)."""
+    """The caller's deadline, applied to the session's LPs for the duration of a call (then restored)."""
 
-    def __init__(self, problem: ContinuousProblem, deadline: float | None) -> None:
-        self.problem, self.deadline = problem, deadline
-        self.saved = problem.deadline
+    def __init__(self, session: LpSession, deadline: float | None) -> None:
+        self.session, self.deadline = session, deadline
+        self.saved = session.deadline
 
     def __enter__(self):
         if self.deadline is not None:
             limit = self.deadline if self.saved is None else min(self.saved, self.deadline)
-            self.problem.set_deadline(limit)
+            self.session.deadline = limit
         return self
 
     def __exit__(self, *exc) -> None:
-        self.problem.set_deadline(self.saved)
+        self.session.deadline = self.saved
 
     def check(self) -> None:
-        limit = self.problem.deadline
+        limit = self.session.deadline
         if limit is not None and time.perf_counter() >= limit:
             raise TimeLimitReached("the time limit was reached during the timing search", stage="timing")
 
@@ -306,7 +308,7 @@ def _visit_of_steps(durations: Sequence[int], loop_visit: int | None, rest: bool
     return out
 
 
-def _failing_step(solver: Solver, d: Sequence[int], loop_visit: int | None, rest: bool):
+def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | None, rest: bool):
     """A step s of the infeasible candidate, in the visit holding its earliest infeasible step; or ``"closure"``.
 
     The prefix ``0 .. E_i`` with ``E_i = min(start_{i+1}, K)`` (the entry
@@ -352,6 +354,7 @@ def retime(
     max_total: int = MAX_TOTAL,
     max_rounds: int = 200,
     locate: str = "visit",
+    session: LpSession | None = None,
 ) -> Timing | None:
     """A feasible timing of ``visits`` (``loop_visit`` as in the module docstring), or None if it gives up.
 
@@ -362,7 +365,7 @@ def retime(
     candidates, or when no visit before the failing sample may grow (the
     robot cannot stay in ``v_0`` or a fixed visit).  None proves nothing: it is
     not a lemma.  Raises :class:`~ltlplan.continuous.TimeLimitReached` once
-    ``deadline`` (a ``time.perf_counter()`` instant) or the problem's own
+    ``deadline`` (a ``time.perf_counter()`` instant) or the session's own
     deadline passes.  Bad input (visits not adjacent, a lasso that cannot
     close) raises :class:`~ltlplan.errors.LtlplanError`.
 
@@ -374,7 +377,8 @@ def retime(
     """
     if locate not in ("visit", "step"):
         raise ValueError(f"timing: locate must be 'visit' or 'step', not {locate!r}")
-    t0, calls0 = time.perf_counter(), problem.stats.calls
+    session = session_for(problem, session)
+    t0, calls0 = time.perf_counter(), session.stats.calls
     loop_visit = _ending(len(visits), loop_visit, rest)
     visits, loop_visit, fixed = _validate(problem, visits, loop_visit, fixed)
     m = len(visits) - 1
@@ -393,21 +397,21 @@ def retime(
         for i in free:
             d[i] = max(1, int(0.9 * d[i]))
     failures: dict[int, int] = {}
-    with _Clock(problem, deadline) as clock:
+    with _Clock(session, deadline) as clock:
         for _ in range(max_rounds):
             clock.check()
             cells, loop = expand(visits, d, loop_visit, rest=rest)
-            solver = Solver.of(problem, cells, loop)
+            solver = CandidateSolver.of(session, cells, loop)
             if locate == "step":
                 k = earliest_infeasible_prefix(solver, purpose="timing")
-                result = check(problem, cells, loop, solver=solver) if k is None else None
+                result = check(problem, cells, loop, session=session) if k is None else None
                 s = "closure" if k is None else k + 1
             else:
-                result = check(problem, cells, loop, solver=solver)
+                result = check(problem, cells, loop, session=session)
                 s = None if result.feasible else _failing_step(solver, d, loop_visit, rest)
             if result is not None and result.feasible:
                 return Timing(visits, loop_visit, tuple(d), cells, loop, result,
-                              problem.stats.calls - calls0, time.perf_counter() - t0, rest)
+                              session.stats.calls - calls0, time.perf_counter() - t0, rest)
             if s == "closure":
                 # Only the closure fails: the lap (the stop, for rest) needs more time.
                 blamed = [i for i in range(loop_visit, m + 1) if i not in fixed]
@@ -443,6 +447,7 @@ def compress(
     passes: int = 1,
     scale: bool = True,
     rel_tol: float = 0.2,
+    session: LpSession | None = None,
 ) -> Timing:
     """A feasible timing of the same visits with at most as many samples as ``timing`` (anytime).
 
@@ -455,7 +460,8 @@ def compress(
     passes or after ``max_lps`` LPs; never raises for lack of time.  Visits in
     ``fixed`` keep their durations.
     """
-    t0, calls0 = time.perf_counter(), problem.stats.calls
+    session = session_for(problem, session)
+    t0, calls0 = time.perf_counter(), session.stats.calls
     visits, loop_visit, rest = timing.visits, timing.loop_visit, timing.rest
     fixed = {int(i): int(x) for i, x in (fixed or {}).items()}
     best = timing
@@ -470,14 +476,14 @@ def compress(
             clock.check()
             cells, loop = expand(visits, d, loop_visit, rest=rest)
             lps += 1
-            result = check(problem, cells, loop, solver=Solver.of(problem, cells, loop))
+            result = check(problem, cells, loop, session=session)
         except TimeLimitReached:
             return None
         if not result.feasible:
             return False
         return Timing(visits, loop_visit, tuple(d), cells, loop, result, rest=rest)
 
-    with _Clock(problem, deadline) as clock:
+    with _Clock(session, deadline) as clock:
         base = list(timing.durations)
         free = [i for i in range(len(base)) if i not in fixed and base[i] > 1]
         stop = False
@@ -518,5 +524,5 @@ def compress(
                     break
             if stop or not improved:
                 break
-    return replace(best, lp_calls=timing.lp_calls + problem.stats.calls - calls0,
+    return replace(best, lp_calls=timing.lp_calls + session.stats.calls - calls0,
                    time_s=timing.time_s + time.perf_counter() - t0)
