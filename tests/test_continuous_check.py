@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 import shapely
@@ -9,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
-from ltlplan.continuous import ContinuousProblem, Dynamics, check
-from ltlplan.continuous.bench import Robot, box_cells, integrator_chain
-from ltlplan.errors import LtlplanError
+from ltlplan.continuous import ContinuousProblem, check
+from ltlplan.continuous.bench import box_cells, integrator_chain
+from ltlplan.errors import WorldError
+from ltlplan.world import Robot
 
 # An L-shaped corner: a horizontal bar and a vertical bar sharing the edge x in [3, 4], y = 1.
 # Their union is not convex; the obstacle fills the inside corner [0, 3] x [1, 5].
@@ -150,23 +153,6 @@ def test_state_bounds_and_input_bounds_hold():
     assert res.residual < 1e-9
 
 
-@pytest.mark.parametrize("solver", ["scipy", "clarabel"])
-def test_back_ends_agree_with_highs(solver):
-    # highspy is the default back end (solver="auto" falls back to scipy without it); this test
-    # compares the back ends, so it needs highspy itself.
-    pytest.importorskip("highspy")
-    cells, edges = box_cells([[[0, 3], [0, 2]], [[3, 6], [0, 2]], [[6, 9], [0, 2]]])
-    rng = np.random.default_rng(7)
-    for _ in range(25):
-        robot = double_integrator([rng.uniform(0.2, 2.8), rng.uniform(0.2, 1.8), *rng.uniform(-1, 1, 2)], rng.uniform(0.3, 1.5))
-        steps = rng.integers(0, 2, size=rng.integers(2, 9))  # stay or move on
-        seq = (0,) + tuple(int(c) for c in np.minimum(np.cumsum(steps), 2))
-        verdicts = {
-            s: check(ContinuousProblem.build(robot, cells, adjacency=edges, solver=s), seq).feasible for s in ("highs", solver)
-        }
-        assert verdicts["highs"] == verdicts[solver], (seq, robot.x0, robot.u_max)
-
-
 def test_effort_objective_gives_the_least_control():
     cells, edges = box_cells([[[0, 10], [0, 2]]])
     robot = double_integrator([1.0, 1.0, 0.0, 0.0], u_max=1.0)
@@ -189,17 +175,22 @@ def test_bad_candidates_are_named():
         check(problem, ())
 
 
-def test_bad_dynamics_are_named():
-    with pytest.raises(ValueError, match="square"):
-        Dynamics(np.zeros((2, 3)), np.zeros((2, 1)), (0,), np.zeros(2), 1.0)
-    with pytest.raises(ValueError, match="B must have 2 rows"):
-        Dynamics(np.eye(2), np.zeros((3, 1)), (0,), np.zeros(2), 1.0)
-    with pytest.raises(ValueError, match="u_max"):
-        Dynamics(np.eye(2), np.eye(2), (0, 1), np.zeros(2), 0.0)
-    with pytest.raises(ValueError, match="position"):
-        Dynamics(np.eye(2), np.eye(2), (0, 0), np.zeros(2), 1.0)
-    with pytest.raises(ValueError, match="state_bounds"):
-        Dynamics(np.eye(2), np.eye(2), (0, 1), np.zeros(2), 1.0, [[1, 0], [0, 1]])
+def test_bad_dynamics_are_named_by_the_robot():
+    # the world's Robot is the one place that validates a linear system; build converts a plain record to one
+    cells = box_cells([[[0, 1], [0, 1]]])[0]
+    bad = [
+        (dict(A=np.zeros((2, 3)), B=np.zeros((2, 1)), position=(0,), x0=np.zeros(2), u_max=1.0), "square"),
+        (dict(A=np.eye(2), B=np.zeros((3, 1)), position=(0,), x0=np.zeros(2), u_max=1.0), "must have 2 rows"),
+        (dict(A=np.eye(2), B=np.eye(2), position=(0, 1), x0=np.zeros(2), u_max=0.0), "u_max"),
+        (dict(A=np.eye(2), B=np.eye(2), position=(0, 0), x0=np.zeros(2), u_max=1.0), "position"),
+        (dict(A=np.eye(2), B=np.eye(2), position=(0, 1), x0=np.zeros(2), u_max=1.0,
+              state_bounds=np.array([[1.0, 0.0], [0.0, 1.0]])), "state_bounds"),
+    ]
+    for fields, what in bad:
+        with pytest.raises(WorldError, match=what):
+            Robot(**fields)
+        with pytest.raises(WorldError, match=what):
+            ContinuousProblem.build(SimpleNamespace(**fields), cells)
 
 
 def test_cells_must_match_the_robot():
@@ -214,7 +205,7 @@ def test_start_outside_c0_is_infeasible_and_explained():
     cells, edges = box_cells([[[0, 3], [0, 2]], [[3, 6], [0, 2]]])
     problem = ContinuousProblem.build(single_integrator([1, 1], 1.0), cells, adjacency=edges)
     assert not check(problem, (1,)).feasible
-    for method in ("trivial", "prefix", "core"):
+    for method in ("prefix", "core", "dilate"):
         assert [lem.literals for lem in explain(problem, (1, 1, 0), method=method)][0][0] == (0, 1)
 
 

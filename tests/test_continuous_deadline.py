@@ -8,19 +8,19 @@ from __future__ import annotations
 
 import time
 
+import highspy
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain
+from ltlplan.continuous import LpSession, TimeLimitReached, check, explain
 from ltlplan.continuous import backends
-from ltlplan.continuous.backends import INFEASIBLE, SESSIONS, HighsSession
+from ltlplan.continuous.backends import INFEASIBLE, HighsSession
 from ltlplan.continuous.bench import maze_instance, spread
-from ltlplan.continuous.lp import Solver, System
+from ltlplan.continuous.lp import CandidateSolver, System
+from ltlplan.continuous.objective import attempt
 from ltlplan.errors import LtlplanError
-
-pytest.importorskip("highspy")
 
 FAR = 1e9  # seconds: a deadline that never passes during a test
 
@@ -61,40 +61,41 @@ class Runs:
         return self.statuses.pop(0) if self.statuses else status
 
 
-def candidates(n: int, seed: int = 0, formulation: str = "condensed", solver: str = "highs"):
+def candidates(n: int, seed: int = 0, formulation: str = "condensed"):
     """A maze problem and a few candidates along its path, feasible and infeasible ones (3 vs 6 steps per cell)."""
-    problem, path = maze_instance(n, seed=seed, formulation=formulation, solver=solver)
+    problem, path = maze_instance(n, seed=seed, formulation=formulation)
     cands = [spread(path, K, per) for K in (4, 8, 14) for per in (2, 3, 6)]
     return problem, cands
 
 
-def verdicts(problem, cands):
+def verdicts(session, cands):
     """``(feasible, states rounded)`` of check and the lemmas of explain for each candidate."""
+    problem = session.problem
     out = []
     for cells in cands:
-        res = check(problem, cells)
-        lemmas = explain(problem, cells, method="core")
+        res = check(problem, cells, session=session)
+        lemmas = explain(problem, cells, method="core", session=session)
         out.append((res.feasible, None if res.states is None else np.round(res.states, 6).tolist(),
                     tuple((lem.literals, lem.shiftable) for lem in lemmas)))
     return out
 
 
-@pytest.mark.parametrize("solver", ["highs", "scipy", "clarabel"])
-def test_a_deadline_in_the_past_raises_on_the_next_solve(solver):
-    problem, cands = candidates(6, solver=solver)
-    check(problem, cands[0])  # fine without a deadline
-    problem.set_deadline(time.perf_counter() - 1.0)
-    calls = problem.stats.calls
+def test_a_deadline_in_the_past_raises_on_the_next_solve():
+    problem, cands = candidates(6)
+    session = LpSession(problem)
+    check(problem, cands[0], session=session)  # fine without a deadline
+    session.deadline = time.perf_counter() - 1.0
+    calls = session.stats.calls
     with pytest.raises(TimeLimitReached):
-        check(problem, cands[1])
+        check(problem, cands[1], session=session)
     with pytest.raises(TimeLimitReached):  # also on the same candidate's cached solver
-        check(problem, cands[0])
+        check(problem, cands[0], session=session)
     with pytest.raises(TimeLimitReached):
-        explain(problem, cands[2])
-    assert problem.stats.calls == calls  # nothing was answered
-    assert problem.stats.events["time_limit_reached"] == 3
-    problem.set_deadline(None)
-    assert check(problem, cands[1]).feasible in (True, False)
+        explain(problem, cands[2], session=session)
+    assert session.stats.calls == calls  # nothing was answered
+    assert session.stats.events["time_limit_reached"] == 3
+    session.deadline = None
+    assert check(problem, cands[1], session=session).feasible in (True, False)
 
 
 def test_time_limit_reached_is_not_an_input_error():
@@ -110,52 +111,56 @@ def test_time_limit_reached_is_not_an_input_error():
 @pytest.mark.parametrize("n", [4, 10])
 def test_a_future_deadline_changes_no_result(n, formulation):
     problem, cands = candidates(n, formulation=formulation)
-    without = verdicts(problem, cands)
-    limited, _ = candidates(n, formulation=formulation)
-    limited.set_deadline(time.perf_counter() + FAR)
+    without = verdicts(LpSession(problem), cands)
+    limited_problem, _ = candidates(n, formulation=formulation)
+    limited = LpSession(limited_problem, deadline=time.perf_counter() + FAR)
     assert verdicts(limited, cands) == without
     assert {True, False} <= {v[0] for v in without}  # both verdicts were exercised
     assert "time_limit_reached" not in limited.stats.events
 
 
-@pytest.mark.parametrize("solver", ["scipy", "clarabel"])
-def test_other_back_ends_agree_under_a_future_deadline(solver):
-    ref, cands = candidates(6)
-    other, _ = candidates(6, solver=solver)
-    other.set_deadline(time.perf_counter() + FAR)
-    assert [check(other, c).feasible for c in cands] == [check(ref, c).feasible for c in cands]
-
-
 def test_the_deadline_is_validated():
     problem, _ = candidates(4)
+    session = LpSession(problem)
     for bad in ("soon", float("nan"), True):
         with pytest.raises(ValueError, match="deadline"):
-            problem.set_deadline(bad)
-    problem.set_deadline(5)
-    assert problem.deadline == 5.0
-    problem.set_deadline(None)
-    assert problem.deadline is None
+            session.deadline = bad
+        with pytest.raises(ValueError, match="deadline"):
+            LpSession(problem, deadline=bad)
+    session.deadline = 5
+    assert session.deadline == 5.0
+    session.deadline = None
+    assert session.deadline is None
+
+
+def test_a_session_serves_only_its_problem():
+    problem, cands = candidates(4)
+    other, _ = candidates(4)
+    with pytest.raises(ValueError, match="another ContinuousProblem"):
+        check(problem, cands[0], session=LpSession(other))
+    with pytest.raises(TypeError, match="LpSession"):
+        check(problem, cands[0], session=object())
 
 
 def _session_and_system(n: int = 6):
+    """``(lp session, candidate solver, its full system, the HiGHS session of its matrix)``."""
     problem, cands = candidates(n)
-    solver = Solver(problem, cands[1])  # K = 4, 3 steps per cell: infeasible (too fast)
+    lp_session = LpSession(problem)
+    solver = CandidateSolver(lp_session, cands[1])  # K = 4, 3 steps per cell: infeasible (too fast)
     system = System(frozenset(range(solver.K + 1)))
-    session = solver._session(solver.lp)
-    return problem, solver, system, session
+    session = solver.backend(solver.lp)
+    return lp_session, solver, system, session
 
 
 @settings(max_examples=15)
 @given(fails=st.integers(1, 4), cut=st.integers(1, 5))
 def test_the_retry_chain_stops_at_the_deadline(fails, cut):
     """Each run of the chain is undecided until the deadline passes at run ``cut``: no verdict comes out."""
-    import highspy
-
     c = Clock()
     old, backends.clock = backends.clock, c
     try:
-        problem, solver, system, session = _session_and_system()
-        problem.set_deadline(time.perf_counter() + 3600)
+        lp_session, solver, system, session = _session_and_system()
+        lp_session.deadline = time.perf_counter() + 3600
 
         def hook(call):
             if call == cut:
@@ -181,10 +186,8 @@ def test_the_retry_chain_stops_at_the_deadline(fails, cut):
 
 
 def test_highs_stopping_on_its_time_limit_is_not_infeasible():
-    import highspy
-
-    problem, solver, system, session = _session_and_system()
-    problem.set_deadline(time.perf_counter() + FAR)
+    lp_session, solver, system, session = _session_and_system()
+    lp_session.deadline = time.perf_counter() + FAR
     session._run = Runs(session, [highspy.HighsModelStatus.kTimeLimit])
     with pytest.raises(TimeLimitReached):
         solver.solve(system, purpose="test")
@@ -194,51 +197,32 @@ def test_highs_stopping_on_its_time_limit_is_not_infeasible():
 
 def test_highs_gets_the_time_left_measured_on_its_cumulative_run_clock(clock, monkeypatch):
     """HiGHS compares ``time_limit`` with a run clock that accumulates over runs: the limit is set relative to it."""
-    problem, solver, system, session = _session_and_system()
+    lp_session, solver, system, session = _session_and_system()
     for _ in range(5):  # let the run clock accumulate
         session.h.clearSolver()
         solver.solve(system, purpose="test")
     now = clock()
     monkeypatch.setattr(backends, "clock", lambda: now)  # time stands still: the limit is exact
-    problem.set_deadline(now + 100.0)
+    lp_session.deadline = now + 100.0
     seen = []
     session._run = Runs(session, hook=lambda _: seen.append((session.h.getOptionValue("time_limit")[1], session.h.getRunTime())))
     solver.solve(system, purpose="test")
     limit, run_clock = seen[0]  # the run clock only advances inside runs: as it was when the limit was set
     assert run_clock > 0
     assert limit == pytest.approx(run_clock + 100.0, rel=1e-12)
-    problem.set_deadline(None)
+    lp_session.deadline = None
     seen.clear()
     solver.solve(system, purpose="test")
     assert seen[0][0] == float("inf")  # no deadline: no limit
 
 
-def test_scipy_stopping_on_its_time_limit_is_not_infeasible(monkeypatch):
-    import scipy.optimize
-    from scipy.optimize import OptimizeResult
-
-    from ltlplan.continuous.lp import system_bounds
-
-    problem, solver, system, _ = _session_and_system()
-    seen = {}
-
-    def stopped(*args, options=None, **kw):
-        seen.update(options or {})
-        return OptimizeResult(status=1, message="Time limit reached.", x=None)
-
-    monkeypatch.setattr(scipy.optimize, "linprog", stopped)
-    session = SESSIONS["scipy"](solver.lp.matrix)
-    with pytest.raises(TimeLimitReached):
-        session.solve(system_bounds(solver.lp, problem, system), deadline=time.perf_counter() + 50.0)
-    assert 0 < seen["time_limit"] <= 50.0
-
-
-def test_clarabel_stopping_on_its_time_limit_is_not_infeasible(monkeypatch):
+def test_clarabel_stopping_on_its_time_limit_gives_no_energy_plan(monkeypatch):
+    """Clarabel's role is the energy QP: its time-limit stop is no answer about the candidate."""
     import clarabel
 
-    from ltlplan.continuous.lp import system_bounds
-
-    problem, solver, system, _ = _session_and_system()
+    problem, path = maze_instance(4, seed=0)
+    cells = spread(path, 14, 6)
+    assert check(problem, cells).feasible
     seen = {}
 
     class Stopped:
@@ -249,25 +233,6 @@ def test_clarabel_stopping_on_its_time_limit_is_not_infeasible(monkeypatch):
             return type("Solution", (), {"status": clarabel.SolverStatus.MaxTime, "x": None})()
 
     monkeypatch.setattr(clarabel, "DefaultSolver", Stopped)
-    session = SESSIONS["clarabel"](solver.lp.matrix)
-    with pytest.raises(TimeLimitReached):
-        session.solve(system_bounds(solver.lp, problem, system), deadline=time.perf_counter() + 50.0)
+    result, why = attempt(problem, cells, None, "energy", deadline=time.perf_counter() + 50.0)
+    assert result is None and "time limit" in why
     assert 0 < seen["time_limit"] <= 50.0
-
-
-def test_the_seeds_slack_lp_honours_the_deadline():
-    # prefix-seed solves Problem 5.4 with scipy's linprog: a passed deadline stops it too.
-    import time as _time
-
-    import pytest as _pytest
-
-    from ltlplan.continuous import TimeLimitReached as _Limit
-    from ltlplan.continuous.seed import seed_prefix
-    from test_continuous_lemmas import make_problem
-
-    problem, _ = make_problem("corridor", 2, 1.0, 1.0, (0.5, 0.5), (0, 0), None, False)
-    cells = (0, 0, 1, 1, 2)
-    assert seed_prefix(problem, cells).k is not None  # without a deadline it answers
-    problem.set_deadline(_time.perf_counter() - 1.0)
-    with _pytest.raises(_Limit):
-        seed_prefix(problem, cells)

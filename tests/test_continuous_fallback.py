@@ -2,37 +2,20 @@
 
 from __future__ import annotations
 
-import numpy as np
+import highspy
 import pytest
-import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlplan.continuous.backends import FEASIBLE, INFEASIBLE, HighsSession, ScipySession
+from ltlplan.continuous.backends import FEASIBLE, INFEASIBLE, HighsSession
 from ltlplan.errors import SolverError
-
-pytest.importorskip("highspy")
-
-
-def random_lp(seed: int, feasible: bool, *, rows: int = 12, cols: int = 6):
-    """``M x <= hi`` with box columns; a feasible point is planted, or two rows contradict."""
-    rng = np.random.default_rng(seed)
-    M = rng.normal(size=(rows, cols))
-    x = rng.uniform(-1, 1, size=cols)
-    hi = M @ x + rng.uniform(0.1, 1.0, size=rows)
-    if not feasible:  # row 1 = -row 0, with right-hand sides that leave no room between them
-        M[1] = -M[0]
-        hi[1] = -hi[0] - 1.0
-    lo = np.full(rows, -np.inf)
-    return sp.csc_matrix(M), (lo, hi, np.full(cols, -2.0), np.full(cols, 2.0))
+from tests.support.lp_oracle import linprog_feasible, random_lp
 
 
 class Undecided:
     """Make the first ``fails`` runs of a session report an undecided status (as HiGHS sometimes does)."""
 
     def __init__(self, session: HighsSession, fails: int) -> None:
-        import highspy
-
         self.session, self.left, self.calls = session, fails, 0
         self.run = session._run
         self.unknown = highspy.HighsModelStatus.kUnknown
@@ -50,7 +33,7 @@ class Undecided:
 @given(seed=st.integers(0, 10_000), feasible=st.booleans(), fails=st.integers(0, 4))
 def test_retries_agree_with_an_independent_solver(seed, feasible, fails):
     matrix, bounds = random_lp(seed, feasible)
-    expected = ScipySession(matrix).solve(bounds).status
+    expected = FEASIBLE if linprog_feasible(matrix, bounds) else INFEASIBLE
     assert expected == (FEASIBLE if feasible else INFEASIBLE)
     session = HighsSession(matrix)
     session._run = Undecided(session, fails)

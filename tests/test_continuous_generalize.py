@@ -16,15 +16,14 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlplan.continuous import explain
+from ltlplan.continuous import LpSession, explain
+from ltlplan.continuous.bench import box_cells
+from ltlplan.continuous.explain import core_lemma
 from ltlplan.continuous.generalize import _variants, generalize, witness_cells
 from ltlplan.continuous.lemma import Lemma
-from ltlplan.continuous.lp import Solver
-
-from ltlplan.continuous.bench import box_cells
-from tests.support.lemma_audit import BOUNDARY, INFEASIBLE
+from ltlplan.continuous.lp import CandidateSolver
+from tests.support.lemma_audit import BOUNDARY, INFEASIBLE, WORLDS, instances, make_problem, make_robot, oracle_instance
 from tests.support.lp_oracle import robustness
-from test_continuous_lemmas import WORLDS, instances, make_problem, make_robot, oracle_instance
 
 
 @settings(max_examples=6)
@@ -36,9 +35,9 @@ def test_no_dilated_lemma_excludes_a_feasible_candidate(inst):
         lemmas = explain(problem, cells, loop, method="dilate")
         verdict = audit.verdict((cells, loop))
         if verdict == INFEASIBLE:
-            assert lemmas and lemmas[0].excludes(cells, loop)
+            assert lemmas and lemmas.lemmas[0].excludes(cells, loop)
         elif verdict == "feasible":
-            assert lemmas == ()
+            assert lemmas.lemmas == ()
         for lemma in lemmas:
             audit.check(lemma, source=("dilate", cells, loop))
 
@@ -53,7 +52,7 @@ def test_dilation_covers_the_infeasible_gaps_of_a_speed_limit():
     assert core.shiftable and core.literals == ((3, 0), (5, 2))
     K = 12
     long = (0,) * (K - 1) + (1, 2)
-    found = generalize(problem, core, Solver(problem, long), budget=100)
+    found = generalize(core, CandidateSolver(LpSession(problem), long), budget=100)
     gaps = {l.literals[1][0] - l.literals[0][0] for l in found}
     # brute force with the oracle: cell 0 at step 0 and cell 2 at step g from a free start state
     robot = make_robot("corridor", 2, 1.0, 2.0, (0.5, 0.5), (0, 0), 0.4)
@@ -79,12 +78,11 @@ def test_dilation_of_a_start_state_core_moves_its_literals():
     problem, edges = make_problem("corridor", 2, 1.0, 0.5, (0.2, 0.5), (0, 0), None, False)
     cells = (0, 0, 1, 2)
     assert oracle_instance(("corridor", 2, 1.0, 0.5, (0.2, 0.5), (0, 0), None, False), 0)[2].verdict((cells, None)) == INFEASIBLE
-    solver = Solver(problem, (0, 0, 1) + (2,) * 9)
-    from ltlplan.continuous.explain import core_lemma
-
-    core = core_lemma(Solver(problem, cells), keep_x0=True)
+    session = LpSession(problem)
+    solver = CandidateSolver(session, (0, 0, 1) + (2,) * 9)
+    core = core_lemma(CandidateSolver(session, cells), keep_x0=True)
     assert not core.shiftable
-    found = generalize(problem, core, solver, budget=50)
+    found = generalize(core, solver, budget=50)
     assert {l.literals for l in found} >= {((1, 1),), ((3, 1),)}  # earlier, and one step later, still infeasible
     assert all(l.literals[0][0] >= 1 for l in found)  # step 0 is the start cell's: nothing to learn there
     _, _, audit = oracle_instance(("corridor", 2, 1.0, 0.5, (0.2, 0.5), (0, 0), None, False), 6)
@@ -109,11 +107,11 @@ def test_witness_cells_against_hop_distances(args):
     n, edges, steps, start, with_start = args
     edges = sorted({(min(i, j), max(i, j)) for i, j in edges if i != j})
 
-    class _Problem:  # only what witness_cells reads
+    class _Problem:  # only what witness_cells reads of the session's problem
         def __init__(self):
-            self.num_cells, self.transitions, self._cache = n, {e: None for e in edges}, {}
+            self.num_cells, self.transitions = n, {e: None for e in edges}
 
-    problem = _Problem()
+    session = LpSession(_Problem())
     t, lits = (0 if with_start else -1), []
     for gap, c in steps:
         t += gap
@@ -123,7 +121,7 @@ def test_witness_cells_against_hop_distances(args):
     G = nx.Graph()
     G.add_nodes_from(range(n))
     G.add_edges_from(edges)
-    seq = witness_cells(problem, lits, start if with_start else None, length=lits[-1][0] + 3)
+    seq = witness_cells(session, lits, start if with_start else None, length=lits[-1][0] + 3)
     chain = ([(0, start)] if with_start else []) + lits
 
     def hops(a, b):
@@ -166,4 +164,4 @@ def test_variants_move_one_literal_by_one_step(gaps, shiftable):
 def test_closure_lemmas_are_not_dilated():
     problem, _ = make_problem("corridor", 2, 0.5, 1.0, (0.5, 0.5), (0, 0), None, False)
     lemma = Lemma(((2, 1),), loop=0, bound=3)
-    assert generalize(problem, lemma, Solver(problem, (0, 1, 1, 0)), budget=10) == []
+    assert generalize(lemma, CandidateSolver(LpSession(problem), (0, 1, 1, 0)), budget=10) == []

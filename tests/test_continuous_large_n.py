@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
+import highspy
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlplan.continuous import check
-from ltlplan.continuous.backends import RETRY_SEED, HighsSession, ScipySession
+from ltlplan.continuous.backends import FEASIBLE, INFEASIBLE, RETRY_SEED, HighsSession
 from ltlplan.continuous.bench import maze_instance, spread
-
-from test_continuous_fallback import random_lp as fallback_lp
-
-pytest.importorskip("highspy")
+from tests.support.lp_oracle import linprog_feasible
+from tests.support.lp_oracle import random_lp as fallback_lp
 
 
 def random_lp(seed: int, feasible: bool):
@@ -24,8 +23,6 @@ class Recorder:
     """Wrap a session's ``_run``: record the HiGHS random seed of every run; the first ``fails`` report Unknown."""
 
     def __init__(self, session: HighsSession, fails: int) -> None:
-        import highspy
-
         self.session, self.left = session, fails
         self.real = session._run
         self.seeds = []
@@ -44,7 +41,7 @@ class Recorder:
 @given(seed=st.integers(0, 10_000), feasible=st.booleans())
 def test_a_cold_first_run_is_retried_with_another_seed_not_repeated(seed, feasible):
     matrix, bounds = random_lp(seed, feasible)
-    expected = ScipySession(matrix).solve(bounds).status
+    expected = FEASIBLE if linprog_feasible(matrix, bounds) else INFEASIBLE
     session = HighsSession(matrix)  # fresh: its first run is cold
     session._run = Recorder(session, 1)
     out = session.solve(bounds)

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 
-from ltlplan.continuous import check, explain
-from ltlplan.continuous import backends
+import highspy
 
-from test_continuous_lemmas import make_problem
+from ltlplan.continuous import LpSession, check, explain
+from ltlplan.continuous import backends
+from tests.support.lemma_audit import make_problem
 
 
 def test_fallback_infeasibility_of_a_free_start_is_not_believed(monkeypatch):
@@ -27,15 +28,14 @@ def test_fallback_infeasibility_of_a_free_start_is_not_believed(monkeypatch):
 
     monkeypatch.setattr(backends.HighsSession, "solve", solve)
     problem, _ = make_problem("corridor", 2, 1.0, 2.0, (0.5, 0.5), (0, 0), 1.0, False, "sparse")
-    assert not check(problem, cells).feasible  # a candidate's own LP (with x0) is still believed
-    lemmas = explain(problem, cells, method="dilate")
+    session = LpSession(problem)
+    assert not check(problem, cells, session=session).feasible  # a candidate's own LP (with x0) is still believed
+    lemmas = explain(problem, cells, method="dilate", session=session)
     assert lemmas and not any(lemma.shiftable for lemma in lemmas)
-    assert problem.stats.events.get("free_start_untrusted", 0) >= 1
+    assert session.stats.events.get("free_start_untrusted", 0) >= 1
 
 
 def test_a_capped_free_start_solve_is_undecided_and_believed_feasible(monkeypatch):
-    import highspy
-
     cells = (0, 0, 0, 0, 1, 2)
 
     def capped(self, deadline):
@@ -44,6 +44,7 @@ def test_a_capped_free_start_solve_is_undecided_and_believed_feasible(monkeypatc
 
     monkeypatch.setattr(backends.HighsSession, "_capped_run", capped)
     problem, _ = make_problem("corridor", 2, 1.0, 2.0, (0.5, 0.5), (0, 0), 1.0, False, "sparse")
-    lemmas = explain(problem, cells, method="dilate")
+    session = LpSession(problem)
+    lemmas = explain(problem, cells, method="dilate", session=session)
     assert lemmas and not any(lemma.shiftable for lemma in lemmas)
-    assert problem.stats.events.get("free_start_untrusted", 0) >= 1
+    assert session.stats.events.get("free_start_untrusted", 0) >= 1

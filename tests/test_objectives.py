@@ -17,16 +17,15 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog, minimize
 
 from ltlplan.cli.main import main
-from ltlplan.continuous import ContinuousProblem, check
+from ltlplan.continuous import ContinuousProblem, LpSession, check
 from ltlplan.continuous import objective as objective_module
 from ltlplan.continuous.bench import box_cells, integrator_chain
-from ltlplan.continuous.check import LpResult
 from ltlplan.continuous.objective import OBJECTIVES, attempt, optimize
 from ltlplan.errors import SolverError
 from ltlplan.planner import Plan, plan, verify_plan
 from ltlplan.planner import quality
 from ltlplan.spec import atoms, parse
-from ltlplan.world import World, load_world
+from ltlplan.world import Robot, World, load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = [p for p in sorted((ROOT / "specs").glob("*.ltl")) if not p.stem.startswith("stlpy_")]  # stlpy_*: their own worlds
@@ -36,26 +35,13 @@ ROOMS = ROOT / "specs" / "worlds" / "rooms.json"
 L_BOXES = [[[0, 4], [0, 1]], [[3, 4], [1, 5]], [[3, 4], [5, 9]]]
 
 
-@dataclasses.dataclass
-class ModelRobot:
-    """A robot record with a named model, so that the double integrator's path is its ZOH arc."""
-
-    A: np.ndarray
-    B: np.ndarray
-    position: tuple
-    x0: np.ndarray
-    u_max: float
-    model: str = "custom"
-    dt: float | None = None
-    state_bounds: np.ndarray | None = None
-
-
-def make_robot(kind: str, p0, u_max: float) -> ModelRobot:
+def make_robot(kind: str, p0, u_max: float) -> Robot:
+    """A robot with a named model, so that the double integrator's path is its ZOH arc."""
     if kind == "single":
         A, B = integrator_chain(1, 2, 1.0)
-        return ModelRobot(A, B, (0, 1), np.asarray(p0, float), u_max, "single_integrator", 1.0)
+        return Robot(A, B, (0, 1), np.asarray(p0, float), u_max, dt=1.0, model="single_integrator")
     A, B = integrator_chain(2, 2, 0.5)
-    return ModelRobot(A, B, (0, 1), np.array([p0[0], p0[1], 0.0, 0.0]), u_max, "double_integrator", 0.5)
+    return Robot(A, B, (0, 1), np.array([p0[0], p0[1], 0.0, 0.0]), u_max, dt=0.5, model="double_integrator")
 
 
 # ----------------------------------------------------------------------------- the independent model
@@ -70,7 +56,7 @@ class Oracle:
     (step K of a lasso: as its loop step).
     """
 
-    def __init__(self, problem: ContinuousProblem, robot: ModelRobot, cells, loop):
+    def __init__(self, problem: ContinuousProblem, robot: Robot, cells, loop):
         n, m = robot.A.shape[0], robot.B.shape[1]
         K = len(cells) - 1
         self.n, self.m, self.K = n, m, K
@@ -270,8 +256,9 @@ def test_a_failed_solve_keeps_the_feasible_result(monkeypatch):
         raise SolverError("simulated failure")
 
     monkeypatch.setattr(objective_module, "_solve_energy", broken)
-    assert optimize(problem, seq, loop, "energy", fallback=base) is base
-    assert problem.stats.events["objective_energy_failed"] == 1
+    session = LpSession(problem)
+    assert optimize(problem, seq, loop, "energy", fallback=base, session=session) is base
+    assert session.stats.events["objective_energy_failed"] == 1
     result, why = attempt(problem, seq, loop, "energy")
     assert result is None and "simulated failure" in why
     assert not optimize(problem, seq, loop, "energy").feasible  # no fallback given: no trajectory is made up

@@ -15,7 +15,7 @@ import pytest
 from shapely.geometry import LineString, Polygon
 
 from ltlplan.bench.scenarios import maze
-from ltlplan.planner import SAT, UNKNOWN, UNSAT, plan, verify_plan
+from ltlplan.planner import EXPLAIN_METHODS, SAT, UNKNOWN, UNSAT, plan, verify_plan
 from ltlplan.spec import holds_finite, holds_lasso, parse
 from ltlplan.world import World, load_world
 
@@ -82,12 +82,10 @@ def test_reach_avoid_encodings_agree_on_the_bound(passages):
 
 @pytest.mark.parametrize("spec", ["F goal", "G F goal & G F start", "!goal U start & F goal"])
 def test_every_explanation_method_finds_the_same_shortest_bound(spec):
-    # The trivial clause (V.5) excludes one candidate at a time, so compare on a
-    # world small enough for it to finish.
     world = World.from_dict(corner_world())
     formula = parse(spec)
     bounds = {}
-    for method in ("trivial", "prefix", "core"):
+    for method in EXPLAIN_METHODS:
         result = plan(world, formula, explain_method=method, mode="shortest", timeout=120)
         assert_verified(result, world, formula)
         bounds[method] = result.horizon

@@ -37,13 +37,19 @@ def test_an_lp_cut_by_the_deadline_gives_unknown(monkeypatch):
 def test_the_deadline_is_handed_to_the_lp_layer(monkeypatch):
     world = World.from_dict(WORLD)
     seen = []
-    real = search.ContinuousProblem.set_deadline
+    base = search.LpSession
 
-    def set_deadline(self, deadline):
-        seen.append(deadline)
-        return real(self, deadline)
+    class Recording(base):  # the run's LP session, recording every deadline it is given
+        @property
+        def deadline(self):
+            return base.deadline.fget(self)
 
-    monkeypatch.setattr(search.ContinuousProblem, "set_deadline", set_deadline)
+        @deadline.setter
+        def deadline(self, deadline):
+            seen.append(deadline)
+            base.deadline.fset(self, deadline)
+
+    monkeypatch.setattr(search, "LpSession", Recording)
     plan = ltlplan.plan(world, "F goal", timeout=30)
     assert plan.status == "sat"
     # the planner's own, then the timing search's (it sets the same instant and restores it)

@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ltlplan.abstraction import abstract
-from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
+from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.errors import LtlplanError
 from ltlplan.planner import timing as T
@@ -117,16 +117,17 @@ def test_compress_never_returns_an_infeasible_or_longer_timing(wall):
 
 def test_the_failing_visit_is_the_one_of_the_earliest_infeasible_prefix(wall):
     from ltlplan.continuous.explain import earliest_infeasible_prefix
-    from ltlplan.continuous.lp import Solver
+    from ltlplan.continuous.lp import CandidateSolver
 
     problem, visits = wall
+    session = LpSession(problem)
     kinds = set()
     for rest in (False, True):
         for d in ((1, 1, 1, 1), (3, 2, 5, 1), (12, 1, 1, 1), (12, 10, 2, 1), (9, 10, 12, 1), (12, 10, 7, 1), (16, 3, 12, 1)):
             cells, loop = T.expand(visits, d, rest=rest)
-            solver = Solver(problem, cells, loop)
+            solver = CandidateSolver(session, cells, loop)
             k = earliest_infeasible_prefix(solver)  # the exact step, by the project's bisection
-            feasible = check(problem, cells, loop).feasible
+            feasible = check(problem, cells, loop, session=session).feasible
             got = "feasible" if feasible else T._failing_step(solver, d, loop, rest)
             if k is None:
                 assert got == ("feasible" if feasible else "closure")
@@ -141,24 +142,21 @@ def test_the_failing_visit_is_the_one_of_the_earliest_infeasible_prefix(wall):
     assert kinds == {"feasible", "closure", "entry", "overshoot"}
 
 
-def test_deadline_raises_and_restores_the_problems_own(wall):
+def test_deadline_raises_and_restores_the_sessions_own(wall):
     problem, visits = wall
-    problem.set_deadline(None)
+    session = LpSession(problem)
     with pytest.raises(TimeLimitReached):
-        T.retime(problem, visits, deadline=time.perf_counter() - 1)
-    assert problem.deadline is None
+        T.retime(problem, visits, deadline=time.perf_counter() - 1, session=session)
+    assert session.deadline is None
     later = time.perf_counter() + 3600
-    problem.set_deadline(later)
-    try:
-        timing = T.retime(problem, visits, deadline=time.perf_counter() + 3000)
-        assert timing is not None and problem.deadline == later
-        same = T.compress(problem, timing, deadline=time.perf_counter() - 1)  # anytime: the input back
-        assert same.durations == timing.durations and same.result.feasible
-        problem.set_deadline(time.perf_counter() - 1)  # the planner's own limit counts too
-        with pytest.raises(TimeLimitReached):
-            T.retime(problem, visits)
-    finally:
-        problem.set_deadline(None)
+    session.deadline = later
+    timing = T.retime(problem, visits, deadline=time.perf_counter() + 3000, session=session)
+    assert timing is not None and session.deadline == later
+    same = T.compress(problem, timing, deadline=time.perf_counter() - 1, session=session)  # anytime: the input back
+    assert same.durations == timing.durations and same.result.feasible
+    session.deadline = time.perf_counter() - 1  # the planner's own limit counts too
+    with pytest.raises(TimeLimitReached):
+        T.retime(problem, visits, session=session)
 
 
 def test_a_robot_that_cannot_stop_gets_no_timing():
@@ -167,9 +165,10 @@ def test_a_robot_that_cannot_stop_gets_no_timing():
                               "x0": [1, 1, 1, 0], "u_max": 1.0})
     # x moves by 1 +- 0.5 every step: the robot can neither stop nor climb the 7 m to pass the wall before it
     problem, visits, _ = setup(drift, "F goal")
-    assert T.retime(problem, visits, rest=True, max_total=80) is None
-    assert T.retime(problem, visits, max_total=80) is None
-    assert problem.stats.calls < 300
+    session = LpSession(problem)
+    assert T.retime(problem, visits, rest=True, max_total=80, session=session) is None
+    assert T.retime(problem, visits, max_total=80, session=session) is None
+    assert session.stats.calls < 300
 
 
 def test_bad_visit_sequences_are_errors(wall):

@@ -33,9 +33,10 @@ def as_robot(robot) -> Robot:
     """
     if isinstance(robot, Robot):
         return robot
+    B = np.asarray(robot.B, dtype=float)
     return Robot(
-        A=np.atleast_2d(np.asarray(robot.A, dtype=float)),
-        B=np.asarray(robot.B, dtype=float).reshape(np.shape(robot.A)[0], -1),
+        A=np.asarray(robot.A, dtype=float),
+        B=B.reshape(-1, 1) if B.ndim == 1 else B,  # a single input may come as a vector
         position=tuple(robot.position),
         x0=np.asarray(robot.x0, dtype=float),
         u_max=robot.u_max,

@@ -136,7 +136,8 @@ class CandidateSolver:
             self._lps[start] = assemble(self.session, self.cells, self.loop, start=start)
         return self._lps[start]
 
-    def _session(self, lp: CandidateLp):
+    def backend(self, lp: CandidateLp) -> HighsSession:
+        """The HiGHS session of the matrix ``lp`` (made on first use)."""
         if lp.start not in self._sessions:
             self._sessions[lp.start] = HighsSession(lp.matrix, presolve=lp.start is None)
         return self._sessions[lp.start]
@@ -154,7 +155,7 @@ class CandidateSolver:
             lp = self.lp_for(system.window(self.K, self.loop)[0])
             bounds = system_bounds(lp, self.problem, system)
             # Free-start verdicts from the fallbacks are not believed (below): do not pay for them.
-            out = self._session(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray,
+            out = self.backend(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray,
                                           deadline=deadline, fallbacks=system.use_x0)
         except TimeLimitReached:
             stats.count("time_limit_reached")

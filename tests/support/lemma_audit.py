@@ -20,6 +20,10 @@ A candidate with r > δ + 1e-7 is feasible beyond any tolerance: a lemma excludi
 unsound and the test fails.  One with r < -1e-7 is infeasible — unless r = -inf (its
 equalities: x0, dynamics, closure, cannot hold exactly) but they hold within 1e-6 (ten times
 HiGHS's tolerance; e.g. a loop from a state moving at 1e-7 m/s): that is a boundary case too.
+
+The small instances the lemma tests audit (:data:`WORLDS`, :data:`instances`,
+:func:`make_problem`, :func:`oracle_instance`) are here too: the planner's
+problem is built from them, the oracle gets only the robot and the cells.
 """
 
 from __future__ import annotations
@@ -29,6 +33,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hypothesis import strategies as st
+
+from ltlplan.continuous import ContinuousProblem
+from ltlplan.continuous.bench import box_cells, integrator_chain
+from ltlplan.world import Robot
 from tests.support.lp_oracle import candidates, robustness
 
 #: HiGHS's primal feasibility tolerance: rows within this of a boundary are "on" it.
@@ -127,3 +136,57 @@ class Audit:
                 f"e.g. {on_boundary[0]} (clearance {self.r(on_boundary[0]):.2g})"), stacklevel=2)
         r = self.subsystem_robustness(lemma)
         assert r <= self.tol, f"{lemma} (from {source}): its subsystem is feasible with clearance {r:.3g}"
+
+
+# ------------------------------------------------------------------ the audited instances
+
+WORLDS = {
+    # three cells in a row
+    "corridor": [[[0, 3], [0, 2]], [[3, 6], [0, 2]], [[6, 9], [0, 2]]],
+    # an L: corner, east arm, north arm (the arms are not adjacent)
+    "ell": [[[0, 2], [0, 2]], [[2, 6], [0, 2]], [[0, 2], [2, 6]]],
+}
+def make_robot(world, order, dt, u_max, frac, vel, vbound):
+    """The robot of an instance: an integrator chain starting in the first cell."""
+    A, B = integrator_chain(order, 2, dt)
+    box = np.asarray(WORLDS[world][0], float)
+    p0 = box[:, 0] + np.asarray(frac) * (box[:, 1] - box[:, 0])
+    x0 = np.concatenate([p0, vel]) if order == 2 else p0
+    bounds = None
+    if vbound is not None and order == 2:
+        bounds = np.array([[-np.inf, np.inf]] * 2 + [[-vbound, vbound]] * 2)
+        x0[2:] = np.clip(x0[2:], -vbound, vbound)
+    return Robot(A, B, (0, 1), x0, u_max, bounds)
+
+
+def make_problem(world, order, dt, u_max, frac, vel, vbound, samples_only, formulation="condensed"):
+    cells, edges = box_cells(WORLDS[world])
+    robot = make_robot(world, order, dt, u_max, frac, vel, vbound)
+    problem = ContinuousProblem.build(robot, cells, adjacency=edges, samples_only=samples_only, formulation=formulation)
+    return problem, edges
+
+
+def oracle_instance(inst, max_bound):
+    """The planner's problem of ``inst`` and an oracle :class:`Audit` of its candidates up to ``max_bound``.
+
+    The oracle gets the robot and the cells, never the problem: only the margin δ (for the
+    tolerance) and whether segments are constrained (``samples_only``) are read off it.
+    """
+    problem, edges = make_problem(*inst)
+    robot = make_robot(*inst[:7])
+    cells = list(box_cells(WORLDS[inst[0]])[0])
+    audit = Audit(robot, cells, edges, (0,), max_bound, problem.margin, segments=not inst[7])
+    return problem, edges, audit
+
+
+instances = st.tuples(
+    st.sampled_from(sorted(WORLDS)),
+    st.sampled_from([1, 2]),
+    st.sampled_from([0.5, 1.0]),
+    st.floats(0.2, 2.0),
+    st.tuples(st.floats(0.05, 0.95), st.floats(0.05, 0.95)),
+    st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)),
+    st.one_of(st.none(), st.floats(0.3, 1.5)),
+    st.booleans(),
+    st.sampled_from(["condensed", "sparse"]),
+)

@@ -36,6 +36,7 @@ from itertools import product
 from typing import Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.optimize import linprog
 
 #: Rows of two cells are one hyperplane when they are opposite up to this (unit rows; offsets relative).
@@ -332,3 +333,29 @@ def candidates(num_cells: int, edges, starts: Sequence[int], max_bound: int) -> 
         for l in range(K):
             if path[l] == path[K]:
                 yield path, l
+
+
+def random_lp(seed: int, feasible: bool, *, rows: int = 12, cols: int = 6):
+    """``(M, (row_lo, row_hi, col_lo, col_hi))``: ``M x <= hi`` with box columns; a point planted, or two rows contradict."""
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(rows, cols))
+    x = rng.uniform(-1, 1, size=cols)
+    hi = M @ x + rng.uniform(0.1, 1.0, size=rows)
+    if not feasible:  # row 1 = -row 0, with right-hand sides that leave no room between them
+        M[1] = -M[0]
+        hi[1] = -hi[0] - 1.0
+    lo = np.full(rows, -np.inf)
+    return sp.csc_matrix(M), (lo, hi, np.full(cols, -2.0), np.full(cols, 2.0))
+
+
+def linprog_feasible(matrix, bounds) -> bool:
+    """Whether ``row_lo <= M x <= row_hi, col_lo <= x <= col_hi`` has a point, by ``linprog`` (finite row bounds only)."""
+    row_lo, row_hi, col_lo, col_hi = bounds
+    M = matrix.toarray()
+    up, down = np.isfinite(row_hi), np.isfinite(row_lo)
+    A_ub = np.vstack([M[up], -M[down]])
+    b_ub = np.concatenate([row_hi[up], -row_lo[down]])
+    res = linprog(np.zeros(M.shape[1]), A_ub=A_ub, b_ub=b_ub, bounds=np.column_stack([col_lo, col_hi]), method="highs")
+    if res.status not in (0, 2):
+        raise AssertionError(f"the oracle LP was not decided: {res.message}")
+    return res.status == 0
