@@ -23,16 +23,11 @@ from hypothesis import given, settings
 from ltlplan.continuous import ContinuousProblem, Lemma, LpSession, earliest_infeasible_prefix, explain
 from ltlplan.continuous.lp import CandidateSolver
 from tests.support.lemma_audit import BOUNDARY, INFEASIBLE, Audit, instances, oracle_instance
-from tests.support.lp_oracle import candidates, robustness
+from tests.support.lp_oracle import robustness
 
 #: The explanation methods audited here; ``dilate`` (the planner's default) is audited the same
 #: way in test_continuous_generalize.py.
 METHODS = ("prefix", "core")
-
-
-def enumerate_candidates(num_cells, edges, starts, max_bound):
-    """Every path c_0..c_K (K <= max_bound) from a start cell, and every lasso over it."""
-    return list(candidates(num_cells, edges, starts, max_bound))
 
 
 def oracle_subsystem(audit, core, lits, loop, K):

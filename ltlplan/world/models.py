@@ -115,6 +115,10 @@ def unicycle_controls(robot: "Robot", states, inputs) -> dict[str, list]:
 class Robot:
     """A discrete-time linear robot ``x+ = A x + B u`` with ``|u|_inf <= u_max``.
 
+    The library's one linear-system type: CON-PLAN plans for it directly
+    (:mod:`ltlplan.continuous.dynamics` derives the LP's arrays from it), and
+    it is the one place that validates A, B, x0 and the bounds.
+
     ``position`` are the indices of x that are the workspace coordinates;
     ``state_bounds`` (n, 2) holds per-state [lo, hi] (±inf where unbounded) or
     is None; ``dt`` is the step (None for a custom model that does not say);
