@@ -48,6 +48,7 @@ class System:
     tightened: bool = True
 
     def window(self, K: int, loop: int | None) -> tuple[int, int]:
+        """``(start, horizon)`` of this system in a candidate of bound ``K`` with ``loop``."""
         marks = set(self.groups)
         if self.closure:
             marks |= {loop, K}
@@ -96,7 +97,7 @@ class CandidateSolver:
     """A candidate's LP with warm HiGHS sessions: solves any :class:`System` of it, counting in the session's stats.
 
     Mutable by design: it keeps the candidate's matrices (one per window
-    start in the condensed form), their sessions and the verdicts found.
+    start in the condensed form), their HiGHS sessions and the verdicts found.
     """
 
     def __init__(self, session: LpSession, cells, loop=None) -> None:
@@ -104,7 +105,7 @@ class CandidateSolver:
         self.problem = session.problem
         self.cells, self.loop = validate_candidate(self.problem, cells, loop)
         self._lps: dict[int | None, CandidateLp] = {}
-        self._sessions: dict[int | None, HighsSession] = {}
+        self._backends: dict[int | None, HighsSession] = {}
         self._memo: dict[System, bool] = {}
         self.lp = self.lp_for(0)
 
@@ -138,9 +139,9 @@ class CandidateSolver:
 
     def backend(self, lp: CandidateLp) -> HighsSession:
         """The HiGHS session of the matrix ``lp`` (made on first use)."""
-        if lp.start not in self._sessions:
-            self._sessions[lp.start] = HighsSession(lp.matrix, presolve=lp.start is None)
-        return self._sessions[lp.start]
+        if lp.start not in self._backends:
+            self._backends[lp.start] = HighsSession(lp.matrix, presolve=lp.start is None)
+        return self._backends[lp.start]
 
     def solve(self, system: System, *, purpose: str, cost=None, want_ray: bool = False) -> tuple[Outcome, CandidateLp]:
         """Solve ``system`` (with cost ``cost``) and record it under ``purpose``; also returns the matrix used.
@@ -156,7 +157,7 @@ class CandidateSolver:
             bounds = system_bounds(lp, self.problem, system)
             # Free-start verdicts from the fallbacks are not believed (below): do not pay for them.
             out = self.backend(lp).solve(bounds, None if cost is None else cost(lp), want_ray=want_ray,
-                                          deadline=deadline, fallbacks=system.use_x0)
+                                         deadline=deadline, fallbacks=system.use_x0)
         except TimeLimitReached:
             stats.count("time_limit_reached")
             raise
