@@ -30,7 +30,7 @@ every cell, segment and arc row, the closure) for one of
 Every program contains ``check``'s feasible set (clearance: at ``r = δ``), so
 it is feasible; a numerical failure is not an answer about the candidate, and
 :func:`optimize` then returns the caller's feasible ``fallback`` and counts
-``objective_<name>_failed`` in the problem's stats.
+``objective_<name>_failed`` in the session's stats.
 """
 
 from __future__ import annotations
