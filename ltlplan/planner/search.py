@@ -31,7 +31,7 @@ from typing import Callable
 import numpy as np
 
 from ltlplan.abstraction import abstract
-from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain, formulation_for
+from ltlplan.continuous import METHODS, ContinuousProblem, LpSession, TimeLimitReached, check, explain, formulation_for
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
 from ltlplan.discrete import graph_satisfiable, make_encoder, reach_avoid_form
 from ltlplan.discrete.choose import ENCODINGS
@@ -47,7 +47,8 @@ from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
 
-EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
+#: The counterexample methods: those of :func:`ltlplan.continuous.explain`.
+EXPLAIN_METHODS = METHODS
 #: ``"shortest"``: the seed's Algorithm 1, the plan at the shortest bound that has one;
 #: ``"first"``: the first verified plan found (see :func:`plan`).
 MODES = ("first", "shortest")
@@ -174,14 +175,15 @@ class _Run:
         self.initial, self.start_letter = initial_cells(world, self.graph, exact=self.ltlf)
         tally.cells, tally.edges = len(self.cells), len(self.graph.edges)
         self.problem: ContinuousProblem | None = None
+        self.session: LpSession | None = None  # the LP layer's deadline, counts and caches, once the problem is built
 
     # -- answers
 
     def answer(self, status: Status, horizon: int, **kw) -> Plan:
         """A :class:`Plan` with the counts so far (the LP calls by purpose and numerical events included)."""
         lp = {}
-        if self.problem is not None:
-            lp = {k: v for k, v in self.problem.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")}
+        if self.session is not None:
+            lp = {k: v for k, v in self.session.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")}
         return Plan(status=status, spec=self.spec_text, horizon=horizon, dynamics=_dynamics(self.robot),
                     stats=self.tally.freeze(lp), semantics=self.semantics, end=self.end, **kw)
 
@@ -216,7 +218,8 @@ class _Run:
         self.problem = ContinuousProblem.build(self.robot, self.graph, samples_only=self.samples_only,
                                                formulation=formulation_for(n), atoms=atoms(self.formula),
                                                objective=SEARCH_OBJECTIVE[self.objective])
-        self.problem.set_deadline(self.deadline)  # an LP cut short by it raises TimeLimitReached: no verdict, no lemma
+        # an LP cut short by the deadline raises TimeLimitReached: no verdict, no lemma
+        self.session = LpSession(self.problem, deadline=self.deadline)
 
     def timing_applies(self) -> bool:
         """Whether the first mode's timing search runs: LTL, not LTLf (whose finite runs the timing does not model)."""
@@ -261,10 +264,11 @@ class _Run:
         if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
             shapes.append(dict(loop_visit=None) if self.free_end else dict(rest=True))
         shapes.append(dict(loop_visit=loop_visit))
-        t0, calls0 = tally.elapsed(), problem.stats.calls
+        session = self.session
+        t0, calls0 = tally.elapsed(), session.stats.calls
         try:
             for shape in shapes:
-                timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, **shape,
+                timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, session=session, **shape,
                                 **({} if max_horizon is None else {"max_total": max_horizon + 1}))
                 if timing is None:
                     continue
@@ -275,25 +279,25 @@ class _Run:
                 # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
                 budget = max(SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)
                 timing = compress(problem, timing, deadline=min(self.deadline, time.perf_counter() + budget),
-                                  admissible=admissible)
+                                  admissible=admissible, session=session)
                 if max_horizon is not None and timing.K > max_horizon:
                     continue
                 found = self.verified(timing.cells, timing.loop, timing.result)
                 if found is not None:
-                    tally.lp_calls += problem.stats.calls - calls0
+                    tally.lp_calls += session.stats.calls - calls0
                     tally.time_lp_s += tally.elapsed() - t0
                     tally.timing_visits = len(visits)
                     tally.time_timing_s = tally.elapsed() - t0
                     return self.restamp(self.finish(found), timing.K)
         finally:
             tally.time_timing_s = tally.elapsed() - t0
-        tally.lp_calls += problem.stats.calls - calls0
+        tally.lp_calls += session.stats.calls - calls0
         return None
 
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
-        tally, problem = self.tally, self.problem
-        forced = forced_cells(self.world, self.graph, problem.dynamics)[0]
+        tally = self.tally
+        forced = forced_cells(self.world, self.graph, self.robot)[0]
         encoder = self.encoder(encoding, self.letters())
         restricted: set[int] = set()
         store = LemmaStore()
@@ -348,7 +352,7 @@ class _Run:
             if cand is None:
                 return None
             t = tally.elapsed()
-            result = check(problem, cand.cells, cand.loop)
+            result = check(problem, cand.cells, cand.loop, session=self.session)
             tally.lp_calls += 1
             tally.time_lp_s += tally.elapsed() - t
             if result.feasible:
@@ -361,7 +365,7 @@ class _Run:
                 tally.clauses_learned += 1
                 continue
             t = tally.elapsed()
-            lemmas = explain(problem, cand.cells, cand.loop, method=explain_method)
+            lemmas = explain(problem, cand.cells, cand.loop, method=explain_method, session=self.session)
             tally.lp_calls += lemmas.lp_calls
             tally.time_lp_s += tally.elapsed() - t
             for lemma in lemmas:
@@ -371,7 +375,7 @@ class _Run:
 
     def letters(self) -> dict[int, frozenset[str]]:
         """The fixed letters of step 0 and the forced steps whose position no cell's labels match."""
-        letters = forced_cells(self.world, self.graph, self.problem.dynamics)[1]
+        letters = forced_cells(self.world, self.graph, self.robot)[1]
         if self.start_letter is not None:
             letters[0] = self.start_letter
         return letters
@@ -400,7 +404,7 @@ class _Run:
     def finish(self, found: Plan) -> Plan:
         """``found`` (verified) re-solved for the objective if that verifies too, its quality in the stats."""
         return quality.finish(
-            found, problem=self.problem, world=self.world, formula=self.formula, objective=self.objective,
+            found, problem=self.problem, session=self.session, world=self.world, formula=self.formula, objective=self.objective,
             extra=self.tally.quality, rebuild=lambda result: self.plan_of(found.cells, found.loop, result),
             verify=lambda p: verify_plan(p, self.world, self.formula, samples_only=self.samples_only),
         )

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ltlplan.abstraction import locate
+from ltlplan.continuous.dynamics import forced_steps
 from ltlplan.errors import SpecError, WorldError
 from ltlplan.planner.verify import geometry_tolerance
 from ltlplan.spec import atoms
@@ -46,7 +47,7 @@ def forced_cells(world, graph, dynamics) -> tuple[dict[int, list[int]], dict[int
     containing it, with the step's letter fixed to those labels.
     """
     cells, letters = {}, {}
-    last = min(dynamics.forced_steps, dynamics.n)
+    last = min(forced_steps(dynamics), dynamics.n)
     x = dynamics.x0
     for t in range(1, last + 1):
         x = dynamics.A @ x
