@@ -23,7 +23,7 @@ from shapely.geometry import Point, Polygon, box
 
 from ltlplan.abstraction import abstract, cells_to_json, locate
 from ltlplan.abstraction.decompose2d import free_faces
-from ltlplan.bench.scenarios import maze, random_polygons
+from benchmarks.scenarios import maze, random_polygons
 from ltlplan.world import World
 
 # Half the coordinates on a 0.5 grid (coincident edges, touching shapes), half

@@ -25,7 +25,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ltlplan.abstraction import abstract, locate
-from ltlplan.bench.scenarios import boxes_3d
+from benchmarks.scenarios import boxes_3d
 from ltlplan.world import World
 
 # Coordinates on a 0.5 grid (coincidences) or anywhere at a resolution of 2^-16.  Features

@@ -1,4 +1,4 @@
-"""Published formula families (ltlplan.bench.families): definitions, world, oracle, and a small planner sweep."""
+"""Published formula families (benchmarks.families): definitions, world, the oracle (tests.support.ltl_oracle), a small sweep."""
 
 from __future__ import annotations
 
@@ -9,9 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ltlplan
-from ltlplan.bench import families as fam
+from benchmarks import families as fam
 from ltlplan.spec import holds_lasso, parse, to_string
 from ltlplan.spec.testing import formulas, lassos
+from tests.support import ltl_oracle as oracle
 
 # ---------------------------------------------------------------------------- sizes and literal text
 
@@ -239,7 +240,7 @@ def test_bisimulation_quotient_keeps_the_words(graph):
     for i, j in edges:
         adjacency[i].add(j)
         adjacency[j].add(i)
-    q = fam.bisimulation_quotient(adjacency, labels, [start])
+    q = oracle.bisimulation_quotient(adjacency, labels, [start])
     full = [tuple(adjacency[i] | {i}) for i in range(n)]
     for length in (1, 2, 3, 4):
         assert _words(full, labels, [start], length) == _words(q.succ, q.labels, q.initial, length)
@@ -250,25 +251,25 @@ def test_bisimulation_quotient_keeps_the_words(graph):
 def test_value_at_start_is_sound(f, lasso):
     """Whenever the one-letter evaluation decides, it agrees with the semantics on every word with that first letter."""
     word, loop = lasso
-    v = fam.value_at_start(f, word[0])
+    v = oracle.value_at_start(f, word[0])
     if v is not None:
         assert v == holds_lasso(f, word, loop)
 
 
 def test_value_at_start_decides_what_the_first_letter_forces():
     empty = frozenset()
-    assert fam.value_at_start(parse("p0 U p1"), empty) is False
-    assert fam.value_at_start(parse("G p0 | G p1"), empty) is False
-    assert fam.value_at_start(parse("p0 R (p0 | p1)"), empty) is False
-    assert fam.value_at_start(parse("G(!p0 -> (p1 <-> !p2))"), empty) is False
-    assert fam.value_at_start(parse("F p0"), empty) is None
-    assert fam.value_at_start(parse("p0 W p1"), frozenset({"p1"})) is True
+    assert oracle.value_at_start(parse("p0 U p1"), empty) is False
+    assert oracle.value_at_start(parse("G p0 | G p1"), empty) is False
+    assert oracle.value_at_start(parse("p0 R (p0 | p1)"), empty) is False
+    assert oracle.value_at_start(parse("G(!p0 -> (p1 <-> !p2))"), empty) is False
+    assert oracle.value_at_start(parse("F p0"), empty) is None
+    assert oracle.value_at_start(parse("p0 W p1"), frozenset({"p1"})) is True
 
 
 def test_satisfiable_over_finds_witnesses_and_not_for_contradictions():
     vals = [frozenset(), frozenset({"a"})]
-    assert fam.satisfiable_over(vals, parse("G F a & G F !a"), max_length=3) is True
-    assert fam.satisfiable_over(vals, parse("F a & G !a"), max_length=4) is None
+    assert oracle.satisfiable_over(vals, parse("G F a & G F !a"), max_length=3) is True
+    assert oracle.satisfiable_over(vals, parse("F a & G !a"), max_length=4) is None
 
 
 # ---------------------------------------------------------------------------- a small planner sweep
@@ -305,12 +306,12 @@ def test_sat_answers_have_oracle_witnesses_too():
     """The oracle is not vacuous: it finds witnesses for formulas the planner solves."""
     names = [f"p{i}" for i in range(13)]
     world = ltlplan.World.from_dict(fam.venn_world(2))
-    q = fam.world_quotient(world, ltlplan.abstract(world))
+    q = oracle.world_quotient(world, ltlplan.abstract(world))
     assert [q.labels[b] for b in q.initial] == [frozenset()]
     for text in ("F(p0 & p1)", "G F p0 & G F !p0", "!p0 U (p1 & X p0)"):
-        w, _ = fam.graph_witness(q, fam.rename_atoms(parse(text), names), max_length=5)
+        w, _ = oracle.graph_witness(q, fam.rename_atoms(parse(text), names), max_length=5)
         assert w is not None and holds_lasso(parse(text), w.word, w.loop)
-    w, exhaustive = fam.graph_witness(q, parse("p0"), max_length=4)
+    w, exhaustive = oracle.graph_witness(q, parse("p0"), max_length=4)
     assert w is None and exhaustive
 
 

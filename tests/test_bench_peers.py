@@ -23,8 +23,8 @@ from scipy.optimize import linprog
 from shapely.geometry import LineString, Point, box
 
 from ltlplan.abstraction.cells import Cell
-from ltlplan.bench.peers import LinearRobot, check_reach, solve_milp
-from ltlplan.bench.peers.milp import default_margin
+from benchmarks.peers import check_reach, solve_milp
+from benchmarks.peers.milp import default_margin
 from ltlplan.world import World
 
 # --------------------------------------------------------------------------
@@ -74,7 +74,7 @@ def grid_graph(rows, cols, blocked, world):
 
 def shapely_violation(world, blocked, states):
     """The first sample or segment meeting an obstacle's interior by more than 1e-7, by shapely."""
-    robot = LinearRobot.of(world)
+    robot = world.robot
     P = np.asarray(states)[:, list(robot.position)]
     obstacles = [box(c, r, c + 1, r + 1).buffer(-1e-7) for r, c in blocked]
     ws = box(0, 0, world.workspace.hi[0], world.workspace.hi[1]).buffer(1e-7)
@@ -89,7 +89,7 @@ def shapely_violation(world, blocked, states):
 
 
 def assert_valid_run(world, blocked, res, goal_square):
-    robot = LinearRobot.of(world)
+    robot = world.robot
     X, U = res.states, res.inputs
     assert X.shape == (res.steps + 1, robot.n) and U.shape == (res.steps, robot.m)
     assert np.allclose(X[0], robot.x0)
@@ -108,7 +108,7 @@ def assert_valid_run(world, blocked, res, goal_square):
 
 def walk_lp_feasible(world, squares, margin):
     """Whether some run visits the squares ``squares[0..K]`` in order, one per step (independent LP)."""
-    robot = LinearRobot.of(world)
+    robot = world.robot
     K = len(squares) - 1
     n, m = robot.n, robot.m
     nv = K * n + K * m  # x_1..x_K, u_0..u_{K-1}
@@ -340,7 +340,7 @@ def test_check_reach_finds_each_kind_of_violation():
 
 
 def test_runner_table_counts_failures_at_the_limit():
-    from ltlplan.bench.peers.__main__ import _table
+    from benchmarks.peers.__main__ import _table
 
     recs = [
         {"peer": "ompl-RRT", "passages": 1, "solved": True, "time_s": 2.0, "steps": 30},

@@ -14,8 +14,8 @@ from shapely.geometry import LineString, Point, box
 
 pytest.importorskip("ompl")  # optional benchmark extra, see the module docstring
 
-from ltlplan.bench.peers import LinearRobot, available_planners, check_reach, solve_ompl  # noqa: E402
-from ltlplan.bench.peers import ompl_planners  # noqa: E402
+from benchmarks.peers import available_planners, check_reach, solve_ompl  # noqa: E402
+from benchmarks.peers import ompl_planners  # noqa: E402
 from ltlplan.world import World  # noqa: E402
 
 
@@ -31,7 +31,7 @@ def world_of(obstacles, goal, x0, *, size=(10.0, 4.0), model="single_integrator"
 
 def independent_check(world, res, obstacles, goal):
     """Dynamics by our own simulation, inputs, samples and segments by shapely, the end in the goal box."""
-    robot = LinearRobot.of(world)
+    robot = world.robot
     X, U = res.states, res.inputs
     assert X.shape == (res.steps + 1, robot.n) and U.shape == (res.steps, robot.m)
     x = np.array(robot.x0)
@@ -99,7 +99,7 @@ def test_isolated_runs_with_one_seed_are_identical():
 
 def test_sampling_box_covers_the_workspace_and_the_start():
     world = world_of(GAP_WALL, GOAL, [1.0, 1.0, 0.3, -0.2], model="double_integrator", u_max=0.5)
-    robot = LinearRobot.of(world)
+    robot = world.robot
     lo, hi = ompl_planners.sampling_box(world, robot)
     assert np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)
     assert np.allclose(lo[:2], [0, 0]) and np.allclose(hi[:2], [10, 4])

@@ -10,7 +10,8 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ltlplan.bench import report, sampling, suite
+from benchmarks import __main__ as bench
+from benchmarks import report, sampling, suite
 from ltlplan.world import World
 
 # A configuration smaller than QUICK's sampling part: one maze, both modes, every group once.
@@ -116,14 +117,8 @@ def test_the_smoke_configuration_runs_and_renders(tmp_path):
 
 
 def test_the_cli_knows_the_section():
-    import argparse
-
-    from ltlplan.cli import bench
-
-    p = argparse.ArgumentParser()
-    bench.register(p.add_subparsers())
-    args = p.parse_args(["bench", "--quick", "--sections", "sampling", "--runs", "2", "--sampling-timeout", "30",
-                         "--sampling-parts", "ours", "milp"])
+    args = bench.build_parser().parse_args(["--quick", "--sections", "sampling", "--runs", "2", "--sampling-timeout", "30",
+                                            "--sampling-parts", "ours", "milp"])
     config = bench.config_of(args)
     assert config.sections == ("sampling",) and config.runs == 2 and config.sampling_timeout == 30.0
     assert config.sampling_parts == ("ours", "milp") and config.sampling_passages == suite.QUICK.sampling_passages

@@ -13,9 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlplan.bench import report, suite
-from ltlplan.bench.systems import controllability_rank, haar_orthogonal, is_controllable, random_robot, random_system
-from ltlplan.cli.main import main
+from benchmarks import __main__ as bench
+from benchmarks import report, suite
+from benchmarks.systems import controllability_rank, haar_orthogonal, is_controllable, random_robot, random_system
 
 # -- random systems -----------------------------------------------------------------------------
 
@@ -401,7 +401,11 @@ def test_update_document_keeps_other_text_and_is_idempotent():
     for name in report.BLOCKS:
         assert once.count(f"<!-- END ltlplan-bench {name} -->") == 1
     assert report.update_document(once, blocks) == once
-    assert "`ltlplan bench --quick`" in blocks["table1"]
+    # FIXED was recorded by the old `ltlplan bench` subcommand: the text gives today's spelling of the same command
+    assert "`python -m benchmarks --quick`" in blocks["table1"] and "ltlplan bench" not in once
+    assert report.current_command("python -c 'from ltlplan.bench.suite import run_suite'") == (
+        "python -c 'from benchmarks.suite import run_suite'")
+    assert report.current_command(None) == "python -m benchmarks"
 
 
 def test_figures_are_written(tmp_path):
@@ -419,7 +423,7 @@ def test_cli_renders_a_result_into_a_document(tmp_path, capsys):
     src = tmp_path / "r.json"
     suite.save_results(FIXED, src)
     doc = tmp_path / "docs" / "benchmarks.md"
-    assert main(["bench", "--from", str(src), "--doc", str(doc), "-q"]) == 0
+    assert bench.main(["--from", str(src), "--doc", str(doc), "-q"]) == 0
     text = doc.read_text(encoding="utf-8")
     assert "<!-- BEGIN ltlplan-bench peers -->" in text and "| target | measured | met |" in capsys.readouterr().out
     assert (tmp_path / "docs" / "figures" / "fig4.png").exists()
@@ -428,22 +432,16 @@ def test_cli_renders_a_result_into_a_document(tmp_path, capsys):
 def test_cli_bad_input_is_a_message(tmp_path, capsys):
     bad = tmp_path / "bad.json"
     bad.write_text("[1, 2]", encoding="utf-8")
-    assert main(["bench", "--from", str(bad)]) == 2
+    assert bench.main(["--from", str(bad)]) == 2
     assert "not a benchmark result" in capsys.readouterr().err
-    assert main(["bench", "--profile", "nowhere"]) == 2
+    assert bench.main(["--profile", "nowhere"]) == 2
     assert "unknown instance" in capsys.readouterr().err
-    assert main(["bench", "--from", str(tmp_path / "missing.json")]) == 2
+    assert bench.main(["--from", str(tmp_path / "missing.json")]) == 2
 
 
 def test_cli_options_override_the_preset():
-    import argparse
-
-    from ltlplan.cli import bench
-
-    p = argparse.ArgumentParser()
-    bench.register(p.add_subparsers())
-    args = p.parse_args(["bench", "--quick", "--runs", "3", "--sections", "fig4", "table1", "--ompl-seeds", "4"])
+    args = bench.build_parser().parse_args(["--quick", "--runs", "3", "--sections", "fig4", "table1", "--ompl-seeds", "4"])
     config = bench.config_of(args)
     assert (config.runs, config.sections, config.ompl_seeds) == (3, ("table1", "fig4"), 4)
     assert config.fig4_ns == suite.QUICK.fig4_ns
-    assert bench.command_of(args) == "ltlplan bench --quick --sections fig4 table1 --runs 3 --ompl-seeds 4"
+    assert bench.command_of(args) == "python -m benchmarks --quick --sections fig4 table1 --runs 3 --ompl-seeds 4"

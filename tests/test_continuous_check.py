@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
 from ltlplan.continuous import ContinuousProblem, Dynamics, check
-from ltlplan.continuous.bench import Robot, box_cells, integrator_chain
+from ltlplan.world import Robot
+from tests.support.box_instances import box_cells, integrator_chain
 from ltlplan.errors import LtlplanError
 
 # An L-shaped corner: a horizontal bar and a vertical bar sharing the edge x in [3, 4], y = 1.

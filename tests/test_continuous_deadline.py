@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, explain
 from ltlplan.continuous import backends
 from ltlplan.continuous.backends import INFEASIBLE, SESSIONS, HighsSession
-from ltlplan.continuous.bench import maze_instance, spread
+from tests.support.box_instances import maze_instance, spread
 from ltlplan.continuous.lp import Solver, System
 from ltlplan.errors import LtlplanError
 
@@ -263,7 +263,7 @@ def test_the_seeds_slack_lp_honours_the_deadline():
 
     from ltlplan.continuous import TimeLimitReached as _Limit
     from ltlplan.continuous.seed import seed_prefix
-    from test_continuous_lemmas import make_problem
+    from tests.support.lemma_worlds import make_problem
 
     problem, _ = make_problem("corridor", 2, 1.0, 1.0, (0.5, 0.5), (0, 0), None, False)
     cells = (0, 0, 1, 1, 2)

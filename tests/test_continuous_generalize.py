@@ -21,10 +21,10 @@ from ltlplan.continuous.generalize import _variants, generalize, witness_cells
 from ltlplan.continuous.lemma import Lemma
 from ltlplan.continuous.lp import Solver
 
-from ltlplan.continuous.bench import box_cells
+from tests.support.box_instances import box_cells
 from tests.support.lemma_audit import BOUNDARY, INFEASIBLE
 from tests.support.lp_oracle import robustness
-from test_continuous_lemmas import WORLDS, instances, make_problem, make_robot, oracle_instance
+from tests.support.lemma_worlds import WORLDS, instances, make_problem, make_robot, oracle_instance
 
 
 @settings(max_examples=6)

@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 
 from ltlplan.continuous import check
 from ltlplan.continuous.backends import RETRY_SEED, HighsSession, ScipySession
-from ltlplan.continuous.bench import maze_instance, spread
+from tests.support.box_instances import maze_instance, spread
 
-from test_continuous_fallback import random_lp as fallback_lp
+from tests.support.random_lps import random_lp as fallback_lp
 
 pytest.importorskip("highspy")
 

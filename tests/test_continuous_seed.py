@@ -7,7 +7,8 @@ import pytest
 from scipy.optimize import linprog
 
 from ltlplan.continuous import ContinuousProblem, check, earliest_infeasible_prefix, explain, sbar, seed_prefix, zeroprefix
-from ltlplan.continuous.bench import Robot, box_cells, integrator_chain, maze_instance, random_dynamics, serpentine, spread
+from ltlplan.world import Robot
+from tests.support.box_instances import box_cells, integrator_chain, maze_instance, random_dynamics, serpentine, spread
 from ltlplan.continuous.lp import Solver
 from ltlplan.continuous.seed import ordered_pairs
 from tests.support.lemma_audit import BOUNDARY

@@ -10,7 +10,8 @@ from shapely.geometry import LineString, MultiPoint, Point, Polygon
 
 from ltlplan.abstraction.cells import Cell
 from ltlplan.continuous import ContinuousProblem, transition_rows
-from ltlplan.continuous.bench import Robot, box_cells
+from ltlplan.world import Robot
+from tests.support.box_instances import box_cells
 
 
 def cell_from_polygon(cid: int, poly: Polygon) -> Cell:

@@ -7,7 +7,7 @@ import dataclasses
 from ltlplan.continuous import check, explain
 from ltlplan.continuous import backends
 
-from test_continuous_lemmas import make_problem
+from tests.support.lemma_worlds import make_problem
 
 
 def test_fallback_infeasibility_of_a_free_start_is_not_believed(monkeypatch):

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
-from hypothesis import event, given, settings, target
+from hypothesis import event, given, target
 from hypothesis import strategies as st
 
 from ltlplan.discrete import BmcEncoder, Candidate
@@ -24,39 +22,16 @@ from ltlplan.spec import (
     Until,
     WeakUntil,
     Xor,
-    holds_finite,
-    holds_lasso,
 )
 from ltlplan.spec.testing import BINARY, UNARY, formulas
+from tests.support.bmc_oracle import MAX_BOUND, accepted, check_model, examples, systems
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
-MAX_BOUND = 5
-
-
-def examples(scale: float):
-    """Hypothesis settings with ``scale`` times the active profile's example count (so "thorough" scales too)."""
-    return settings(max_examples=max(5, int(settings.default.max_examples * scale)))
 
 
 # ---------------------------------------------------------------------------
 # Random transition systems and the brute-force reference
 # ---------------------------------------------------------------------------
-
-
-@st.composite
-def systems(draw, min_nodes: int = 3, max_nodes: int = 6):
-    """(adjacency, labels, initial): a random undirected graph with random labels over a, b, c."""
-    n = draw(st.integers(min_nodes, max_nodes))
-    pairs = list(itertools.combinations(range(n), 2))
-    keep = draw(st.lists(st.booleans(), min_size=len(pairs), max_size=len(pairs)))
-    adjacency = [set() for _ in range(n)]
-    for (i, j), k in zip(pairs, keep):
-        if k:
-            adjacency[i].add(j)
-            adjacency[j].add(i)
-    labels = draw(st.lists(st.frozensets(st.sampled_from("abc")), min_size=n, max_size=n))
-    initial = draw(st.sets(st.integers(0, n - 1), min_size=1, max_size=2))
-    return [tuple(sorted(s)) for s in adjacency], labels, initial
 
 
 def _layer(inner):
@@ -94,56 +69,6 @@ def mission_formulas():
 def spec_formulas():
     """Random formulas and mission patterns, about half and half."""
     return st.one_of(rich_formulas(), mission_formulas())
-
-
-def paths(adjacency, initial, bound):
-    """Every path c_0..c_bound: starts in initial, moves along an edge or stays put."""
-    frontier = [(i,) for i in sorted(initial)]
-    for _ in range(bound):
-        frontier = [p + (j,) for p in frontier for j in sorted(set(adjacency[p[-1]]) | {p[-1]})]
-    return frontier
-
-
-def accepted(formula, adjacency, labels, initial, bound, witnesses="both"):
-    """All candidates of this bound accepted by the oracle, as a set of (cells, loop)."""
-    out = set()
-    for p in paths(adjacency, initial, bound):
-        word = [labels[i] for i in p]
-        if witnesses != "lasso" and holds_finite(formula, word):
-            out.add((p, None))
-        if witnesses != "loopfree":
-            for loop in range(bound):
-                if p[bound] == p[loop] and holds_lasso(formula, word[:bound], loop):
-                    out.add((p, loop))
-    return out
-
-
-def is_path(cand: Candidate, adjacency, initial) -> bool:
-    cells = cand.cells
-    ok = cells[0] in initial and all(
-        y == x or y in adjacency[x] for x, y in zip(cells, cells[1:])
-    )
-    if cand.loop is not None:
-        ok = ok and 0 <= cand.loop < cand.bound and cells[cand.bound] == cells[cand.loop]
-    return ok
-
-
-def judged(formula, cand: Candidate, labels) -> bool:
-    word = [labels[i] for i in cand.cells]
-    if cand.loop is None:
-        return holds_finite(formula, word)
-    return holds_lasso(formula, word[: cand.bound], cand.loop)
-
-
-def check_model(formula, system, cand, bound, witnesses):
-    adjacency, labels, initial = system
-    assert cand.bound == bound
-    assert is_path(cand, adjacency, initial)
-    if witnesses == "lasso":
-        assert cand.loop is not None
-    if witnesses == "loopfree":
-        assert cand.loop is None
-    assert judged(formula, cand, labels)
 
 
 # ---------------------------------------------------------------------------

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_discrete_bmc import MAX_BOUND, accepted, check_model, examples, systems
+from tests.support.bmc_oracle import MAX_BOUND, accepted, check_model, examples, systems
 
 from ltlplan.discrete import BmcEncoder, Candidate, ReachEncoder, make_encoder, reach_avoid_form
 from ltlplan.discrete.reach import holds_now, is_propositional

@@ -19,7 +19,7 @@ from scipy.optimize import linprog, minimize
 from ltlplan.cli.main import main
 from ltlplan.continuous import ContinuousProblem, check
 from ltlplan.continuous import objective as objective_module
-from ltlplan.continuous.bench import box_cells, integrator_chain
+from tests.support.box_instances import box_cells, integrator_chain
 from ltlplan.continuous.check import LpResult
 from ltlplan.continuous.objective import OBJECTIVES, attempt, optimize
 from ltlplan.errors import SolverError

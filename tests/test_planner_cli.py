@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ltlplan.bench.scenarios import maze
+from benchmarks.scenarios import maze
 from ltlplan.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent

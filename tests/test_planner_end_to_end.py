@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Polygon
 
-from ltlplan.bench.scenarios import maze
+from benchmarks.scenarios import maze
 from ltlplan.planner import SAT, UNKNOWN, UNSAT, plan, verify_plan
 from ltlplan.spec import holds_finite, holds_lasso, parse
 from ltlplan.world import World, load_world

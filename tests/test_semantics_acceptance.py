@@ -18,7 +18,7 @@ import pytest
 
 import ltlplan
 from ltlplan.abstraction import abstract
-from ltlplan.bench.systems import random_robot
+from benchmarks.systems import random_robot
 from ltlplan.cli.main import main
 from ltlplan.planner.verify import verify_plan
 from ltlplan.spec import parse

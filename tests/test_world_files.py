@@ -14,7 +14,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from ltlplan.abstraction import abstract, locate
-from ltlplan.bench.scenarios import GAP_WIDTH, MAZE_SIZE, WALL_THICKNESS, boxes_3d, maze, random_polygons
+from benchmarks.scenarios import GAP_WIDTH, MAZE_SIZE, WALL_THICKNESS, boxes_3d, maze, random_polygons
 from ltlplan.world import World, load_world
 
 WORLDS = Path(__file__).resolve().parent.parent / "specs" / "worlds"

@@ -12,7 +12,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon
 
-from ltlplan.bench.scenarios import boxes_3d, maze, random_polygons
+from benchmarks.scenarios import boxes_3d, maze, random_polygons
 from ltlplan.world import World
 
 WORLD2 = {

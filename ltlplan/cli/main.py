@@ -30,7 +30,6 @@ SUMMARIES: dict[str, str] = {
     "abstract": "decompose a world's free space into convex cells (the abstraction)",
     "run": "plan a mission: find a verified trajectory satisfying SPEC in a world",
     "verify": "check a plan file against a world and a spec",
-    "bench": "run the benchmark suite (Table I, Fig. 4, strategies, LTL workload, peers, sampling rate)",
     "plot": "redraw a stored plan: picture, animation, CSV of states and inputs",
     "batch": "plan every (spec, world) pair in parallel; results as JSON lines, resumable",
 }
@@ -122,15 +121,8 @@ def main(argv: list[str] | None = None, *, started: float | None = None) -> int:
     """
     if started is None:
         started = process_start() if argv is None else time.perf_counter()
-    if argv is None and _command_of(sys.argv[1:]) != "bench":
-        # bench runs peers in child processes, which would inherit the blocked signal: it keeps
-        # Ctrl-C as the KeyboardInterrupt handled below.
+    if argv is None:
         _take_over_interrupts()
-    elif argv is None:
-        import signal
-
-        if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-            signal.signal(signal.SIGINT, signal.default_int_handler)  # replace the start-up handler of ltlplan.cli
     try:
         status = _main(sys.argv[1:] if argv is None else list(argv), started)
         sys.stdout.flush()  # a closed pipe shows here, not at exit

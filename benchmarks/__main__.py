@@ -1,14 +1,20 @@
-"""``ltlplan bench [--quick] [--out results.json] [--doc docs/benchmarks.md]``: the benchmark suite.
+"""``python -m benchmarks [--quick] [--out results.json] [--doc docs/benchmarks.md]``: the benchmark suite.
+
+Run from a checkout (the repository root on the path): the benchmarks are not
+part of the installed ``ltlplan``; they import it, it never imports them.
 
 Runs the seed's Table I and Fig. 4, the counterexample strategies, the LTL
 workload, the encoding sizes, the peers and the sampling-rate section
-(:mod:`ltlplan.bench.suite`, :mod:`ltlplan.bench.sampling`),
+(:mod:`benchmarks.suite`, :mod:`benchmarks.sampling`),
 writes the results as JSON and, with ``--doc``, regenerates the tables of
-``docs/benchmarks.md`` and its figures (:mod:`ltlplan.bench.report`).
+``docs/benchmarks.md`` and its figures (:mod:`benchmarks.report`).
 ``--from results.json`` renders an earlier result without running anything;
 ``--merge old.json --sections ...`` reruns some sections and keeps the rest;
 ``--resume partial.json`` continues an interrupted run (``--out`` is written
 after every measurement).
+
+Exit statuses as ``ltlplan``'s: 0 done, 2 bad input or usage, 5 a numerical
+back end failed or another internal error, 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -18,9 +24,9 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from ltlplan.bench.report import render_sections, render_targets, update_document, write_figures
-from ltlplan.bench.sampling import render_targets as render_sampling_targets
-from ltlplan.bench.suite import (
+from benchmarks.report import COMMAND, render_sections, render_targets, update_document, write_figures
+from benchmarks.sampling import render_targets as render_sampling_targets
+from benchmarks.suite import (
     FULL,
     QUICK,
     SECTIONS,
@@ -31,6 +37,7 @@ from ltlplan.bench.suite import (
     run_suite,
     save_results,
 )
+from ltlplan.errors import InputError, LtlplanError, SolverError
 
 #: Options that override a field of the preset, by option name.
 _OVERRIDES = {
@@ -53,11 +60,16 @@ def _positive(kind):
     return parse
 
 
-def register(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser(
-        "bench",
-        help="run the benchmark suite (Table I, Fig. 4, strategies, LTL workload, peers, sampling rate)",
-        description="Run the benchmark suite and write results.json; with --doc, regenerate docs/benchmarks.md's tables.",
+#: The command that runs this module (recorded in the results, printed in the generated text).
+PROG = COMMAND
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of the suite's options."""
+    p = argparse.ArgumentParser(
+        prog=PROG,
+        description="Run the benchmark suite (Table I, Fig. 4, strategies, LTL workload, peers, sampling rate) "
+        "and write results.json; with --doc, regenerate docs/benchmarks.md's tables.",
     )
     p.add_argument("--quick", action="store_true", help="the small CI-sized suite (a few minutes)")
     p.add_argument("--out", metavar="JSON", help="write the results here")
@@ -106,7 +118,7 @@ def config_of(args):
 
 def command_of(args) -> str:
     """The canonical command line of these options (recorded in the results)."""
-    parts = ["ltlplan", "bench"]
+    parts = PROG.split()
     if args.quick:
         parts.append("--quick")
     if args.sections:
@@ -125,6 +137,7 @@ def command_of(args) -> str:
 
 
 def run(args) -> int:
+    """Run (or load) the suite the options describe, write what they ask for, print the targets."""
     log = (lambda _msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     if args.profile:
         print(profile_instance(Instance.parse(args.profile), timeout=args.timeout or FULL.timeout))
@@ -158,3 +171,33 @@ def run(args) -> int:
     if sampling:
         print("\nSampling rate (issue 10):\n" + sampling)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run, and map the library's errors to exit statuses."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
+        return int(exc.code or 0)
+    try:
+        return run(args)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except SolverError as err:  # not the user's fault: a back end failed
+        print(f"{PROG}: solver failure: {err}", file=sys.stderr)
+        return 5
+    except InputError as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 2
+    except LtlplanError as err:
+        print(f"{PROG}: internal error: {err}", file=sys.stderr)
+        return 5
+    except OSError as err:  # unreadable or unwritable files named on the command line
+        name = f"{err.filename}: " if err.filename is not None else ""
+        print(f"{PROG}: error: {name}{err.strerror or err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # the guard matters: OMPL trials start fresh (spawned) processes that import this module
+    sys.exit(main())

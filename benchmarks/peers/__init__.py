@@ -7,9 +7,9 @@ Both return a :class:`PeerResult` whose trajectory, if any, has passed
 :func:`check_reach` on the world's exact predicates.
 """
 
-from ltlplan.bench.peers.milp import solve_milp
-from ltlplan.bench.peers.ompl_planners import PLANNERS, available_planners, solve_ompl
-from ltlplan.bench.peers.problem import LinearRobot, PeerResult
-from ltlplan.bench.peers.verify import check_reach
+from benchmarks.peers.milp import solve_milp
+from benchmarks.peers.ompl_planners import PLANNERS, available_planners, solve_ompl
+from benchmarks.peers.problem import PeerResult, simulate
+from benchmarks.peers.verify import check_reach
 
-__all__ = ["PLANNERS", "LinearRobot", "PeerResult", "available_planners", "check_reach", "solve_milp", "solve_ompl"]
+__all__ = ["PLANNERS", "PeerResult", "available_planners", "check_reach", "simulate", "solve_milp", "solve_ompl"]

@@ -36,7 +36,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from ltlplan.bench.suite import Instance, Task, error_record, spec_headers
+from benchmarks.suite import Instance, Task, error_record, spec_headers
 
 SECTION = "sampling"
 MODES = ("first", "shortest")
@@ -68,7 +68,7 @@ def patrol_world_dict(dt: float, *, u_max: float = 1.0) -> dict:
     The double integrator starts at rest in the left room, inside ``a``;
     ``G F a & G F b`` makes it cross the door twice per lap.
     """
-    from ltlplan.bench.scenarios import robot
+    from benchmarks.scenarios import robot
 
     return {
         "description": "Two 10 m rooms joined by one 2 m door in the wall between them; a (left) and b (right) at the far ends.",
@@ -87,7 +87,7 @@ def patrol_world(dt: float):
     """The validated :func:`patrol_world_dict`."""
     from ltlplan.world import World
 
-    return World.from_dict(patrol_world_dict(dt), source="patrol (ltlplan.bench.sampling)")
+    return World.from_dict(patrol_world_dict(dt), source="patrol (benchmarks.sampling)")
 
 
 def world_with_dt(path: Path, dt: float):
@@ -233,7 +233,7 @@ def sampling_tasks(config, ompl: dict | None = None) -> list[Task]:
 
 
 def _spec_tasks(config, mode: str, skips: _Skips) -> list[Task]:
-    from ltlplan.bench.suite import _resolve_world
+    from benchmarks.suite import _resolve_world
 
     out = []
     paths = sorted(Path(config.specs_dir).glob("*.ltl"))
@@ -300,7 +300,7 @@ def _milp_tasks(config) -> list[Task]:
 
         def go(group=group, inst=inst, dt=dt, family=family) -> list[dict]:
             from ltlplan.abstraction import abstract
-            from ltlplan.bench.peers import solve_milp
+            from benchmarks.peers import solve_milp
 
             head = {**_peer_head(group, inst, dt), "peer": "milp", "seed": None, "time_limit_s": config.sampling_milp_time_limit}
             at = timed_out.get(family)
@@ -325,7 +325,7 @@ def _milp_tasks(config) -> list[Task]:
 
 def _ompl_tasks(config, ompl: dict | None) -> list[Task]:
     if ompl is None:
-        from ltlplan.bench.suite import ompl_status
+        from benchmarks.suite import ompl_status
 
         ompl = ompl_status()
     planners = [p for p in (config.sampling_ompl_planners or ompl["planners"]) if p in ompl["planners"]]
@@ -339,7 +339,7 @@ def _ompl_tasks(config, ompl: dict | None) -> list[Task]:
         for p in planners:
             for s in range(1, seeds + 1):
                 def go(group=group, inst=inst, dt=dt, p=p, s=s, family=family) -> list[dict]:
-                    from ltlplan.bench.peers import solve_ompl
+                    from benchmarks.peers import solve_ompl
 
                     limit = config.sampling_ompl_time_limit
                     head = {**_peer_head(group, inst, dt), "peer": f"ompl-{p}", "seed": s, "time_limit_s": limit,
@@ -510,7 +510,7 @@ def peer_summary(results: dict) -> dict[str, dict]:
 
 
 def _fmt(x) -> str:
-    from ltlplan.bench.report import fmt_s
+    from benchmarks.report import fmt_s
 
     return fmt_s(x)
 
@@ -763,7 +763,7 @@ def consistency_line(results: dict) -> str:
 
 
 def _table(header, rows) -> str:
-    from ltlplan.bench.report import table
+    from benchmarks.report import table
 
     return table(header, rows)
 
@@ -925,10 +925,10 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
     The records are ours from ``ours`` and the peer records from ``peers``;
     ``meta["sampling_run"]`` describes the run (both commands, machine, load,
     OMPL).  With ``base`` (the page's earlier result) the section is merged
-    into it (:func:`ltlplan.bench.suite.merge_results`) and ``base``'s own
+    into it (:func:`benchmarks.suite.merge_results`) and ``base``'s own
     meta is kept, since the setup block describes the earlier sections.
     """
-    from ltlplan.bench.suite import merge_results
+    from benchmarks.suite import merge_results
 
     a, b = ours["meta"], peers["meta"]
     recs = [r for r in ours["records"] if r.get("section") == SECTION and r.get("group") != "peer"]
@@ -958,12 +958,12 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
 
 
 def main(argv=None) -> int:
-    """``python -m ltlplan.bench.sampling join OURS PEERS [--merge BASE] --out OUT``."""
+    """``python -m benchmarks.sampling join OURS PEERS [--merge BASE] --out OUT``."""
     import argparse
 
-    from ltlplan.bench.suite import load_results, save_results
+    from benchmarks.suite import load_results, save_results
 
-    ap = argparse.ArgumentParser(prog="python -m ltlplan.bench.sampling", description=join_runs.__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.sampling", description=join_runs.__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
     j = sub.add_parser("join", help="join the two processes of one sampling run")
     j.add_argument("ours")

@@ -1,6 +1,6 @@
 """Benchmarks of the timing search alone (:mod:`ltlplan.planner.timing`), for ``docs/design-timing.md``.
 
-``python -m ltlplan.bench.timing [--quick] [--variant NAME ...] [--json out.json]``
+``python -m benchmarks.timing [--quick] [--variant NAME ...] [--json out.json]``
 
 For each instance the visit sequence is the product witness of
 :func:`ltlplan.discrete.graph_satisfiable` (collapsed), and each variant is
@@ -38,7 +38,7 @@ ROOMS = Path(__file__).resolve().parents[2] / "specs" / "worlds" / "rooms.json"
 
 def instances(quick: bool = False):
     """``(name, world, spec)`` of the measured instances."""
-    from ltlplan.bench.suite import Instance
+    from benchmarks.suite import Instance
     from ltlplan.world import World
 
     out = []

@@ -1,4 +1,4 @@
-"""Run the peers on the seed's mazes and print a table: ``python -m ltlplan.bench.peers --help``.
+"""Run the peers on the seed's mazes and print a table: ``python -m benchmarks.peers --help``.
 
 Each OMPL trial runs isolated in a fresh process (so every (maze, planner,
 seed) is reproducible); ``--jobs`` trials run at a time.  The MILP is
@@ -16,8 +16,8 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 
 from ltlplan.abstraction import abstract
-from ltlplan.bench.peers import available_planners, solve_milp, solve_ompl
-from ltlplan.bench.scenarios import maze
+from benchmarks.peers import available_planners, solve_milp, solve_ompl
+from benchmarks.scenarios import maze
 from ltlplan.world import World
 
 
@@ -48,7 +48,7 @@ def _table(records, limits: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m ltlplan.bench.peers", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.peers", description=__doc__.split("\n")[0])
     ap.add_argument("--passages", type=int, nargs="+", default=[1, 2, 3, 4])
     ap.add_argument("--model", default="double_integrator")
     ap.add_argument("--planners", nargs="*", default=None, help="OMPL planners (default: all available)")

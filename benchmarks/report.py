@@ -1,4 +1,4 @@
-"""Markdown tables and pictures of a benchmark result (:func:`ltlplan.bench.suite.run_suite`).
+"""Markdown tables and pictures of a benchmark result (:func:`benchmarks.suite.run_suite`).
 
 ``render_sections(results)`` returns the generated blocks by name;
 ``update_document(text, blocks)`` replaces, in a markdown file, the text
@@ -151,10 +151,30 @@ BLOCK_SECTIONS = {
 }
 
 
+#: The suite's command line (before issue 11 it was the ``ltlplan bench`` subcommand, with the same options).
+COMMAND = "python -m benchmarks"
+
+#: Old spellings in recorded commands and their present ones: the options and the code are the same.
+_RENAMED = ((re.compile(r"\bltlplan bench\b"), COMMAND), (re.compile(r"\bltlplan\.bench\b"), "benchmarks"))
+
+
+def current_command(recorded: str | None) -> str:
+    """A recorded command as it is typed today (``ltlplan bench`` is now ``python -m benchmarks``).
+
+    Results keep the command that made them; the generated text shows the one a
+    reader can rerun, so a result measured before the benchmarks left the
+    library is rendered with the new spelling of the same options.
+    """
+    text = recorded or COMMAND
+    for pattern, now in _RENAMED:
+        text = pattern.sub(now, text)
+    return text
+
+
 def generated_by(results: dict, sections=None) -> str:
     """The provenance line of a block: the command(s), start time(s) and commit(s) that measured its sections."""
     meta = results.get("meta", {})
-    default = {"command": meta.get("command") or "ltlplan bench", "started": meta.get("started", "?"), "git": meta.get("git")}
+    default = {"command": meta.get("command"), "started": meta.get("started", "?"), "git": meta.get("git")}
     prov = meta.get("provenance")
     if not prov:  # a result without per-section provenance: one run made everything
         stamps = {name: default for name in sections or ("all",)}
@@ -166,7 +186,7 @@ def generated_by(results: dict, sections=None) -> str:
     parts = []
     for (cmd, started, git), names in groups.items():
         which = "" if len(groups) == 1 else f" ({', '.join(names)})"
-        parts.append(f"`{cmd or 'ltlplan bench'}`{which}, run {started or '?'} at commit {git or '?'}")
+        parts.append(f"`{current_command(cmd)}`{which}, run {started or '?'} at commit {git or '?'}")
     return "_Generated from the results of " + "; ".join(parts) + "._"
 
 
@@ -183,7 +203,7 @@ def render_setup(results: dict) -> str:
         f"{m.get('memory', '?')} RAM; {m.get('platform', '?')}",
         "* versions: Python " + str(m.get("python", "?")) + ", " + ", ".join(f"{k} {v[k] or 'not installed'}" for k in v)
         + f", ltlplan {m.get('ltlplan', '?')}",
-        f"* command: `{meta.get('command') or 'ltlplan bench'}`; git {meta.get('git') or '?'}; started {meta.get('started', '?')}; "
+        f"* command: `{current_command(meta.get('command'))}`; git {meta.get('git') or '?'}; started {meta.get('started', '?')}; "
         f"took {fmt_s(meta.get('duration_s'))} s ("
         + ", ".join(f"{k} {fmt_s(s)} s" for k, s in meta.get("section_durations_s", {}).items()) + ")",
     ]
@@ -204,7 +224,7 @@ def render_setup(results: dict) -> str:
     prov = meta.get("provenance") or {}
     if len({(v.get("command"), v.get("started")) for v in prov.values()}) > 1:
         lines.append("* the sections come from different runs: " + "; ".join(
-            f"{k}: `{v.get('command')}`, {v.get('started')}, git {v.get('git')}" for k, v in prov.items()))
+            f"{k}: `{current_command(v.get('command'))}`, {v.get('started')}, git {v.get('git')}" for k, v in prov.items()))
     return "\n".join(lines)
 
 
@@ -567,8 +587,8 @@ def render_targets(results: dict) -> str:
 
 
 def render_sampling(results: dict) -> str:
-    """The "Sampling rate" block (:func:`ltlplan.bench.sampling.render_sampling`)."""
-    from ltlplan.bench.sampling import render_sampling as render
+    """The "Sampling rate" block (:func:`benchmarks.sampling.render_sampling`)."""
+    from benchmarks.sampling import render_sampling as render
 
     return render(results)
 

@@ -3,12 +3,12 @@
 ``run_suite(config)`` runs the sections below and returns one JSON-ready
 result ``{"meta": ..., "config": ..., "records": [...]}``; every number in
 ``docs/benchmarks.md`` is rendered from such a result by
-:mod:`ltlplan.bench.report`.  Sections (``record["section"]``):
+:mod:`benchmarks.report`.  Sections (``record["section"]``):
 
-* ``table1`` — the seed's mazes (:func:`ltlplan.bench.scenarios.maze`) with the
+* ``table1`` — the seed's mazes (:func:`benchmarks.scenarios.maze`) with the
   unicycle and the double integrator, ``runs`` runs each, end to end
   (abstraction included);
-* ``fig4`` — random controllable systems (:mod:`ltlplan.bench.systems`) with n
+* ``fig4`` — random controllable systems (:mod:`benchmarks.systems`) with n
   states on the mazes, one run per system seed;
 * ``strategies`` — the three counterexample methods on the same instances;
 * ``ltl`` — every spec of a directory on the world its header names;
@@ -16,7 +16,7 @@ result ``{"meta": ..., "config": ..., "records": [...]}``; every number in
 * ``peers`` — the one-shot MILP and OMPL's planners on the same instances;
 * ``sampling`` — cost against the horizon: mazes, a patrol, the specs and
   random systems at several sampling periods dt, both planner modes, with the
-  peers in the same run (:mod:`ltlplan.bench.sampling`).
+  peers in the same run (:mod:`benchmarks.sampling`).
 
 Every run of our planner also measures *the limit*: the time of one
 feasibility LP of the final, feasible cell sequence (``check`` on a freshly
@@ -47,8 +47,8 @@ from typing import Callable
 
 import numpy as np
 
-from ltlplan.bench.scenarios import maze
-from ltlplan.bench.systems import random_robot
+from benchmarks.scenarios import maze
+from benchmarks.systems import random_robot
 
 #: Section names, in the order they run.
 SECTIONS = ("table1", "fig4", "strategies", "ltl", "encoding", "peers", "sampling")
@@ -71,7 +71,7 @@ class Instance:
     """One planning problem: a maze and a robot.
 
     ``model`` is ``"unicycle"``, ``"double_integrator"`` or ``"random"`` (then
-    ``n`` states from :func:`ltlplan.bench.systems.random_system` with
+    ``n`` states from :func:`benchmarks.systems.random_system` with
     ``system_seed``); every instance plans ``F goal``.
     """
 
@@ -150,7 +150,7 @@ class SuiteConfig:
     peer_ns: tuple[int, ...] = (10, 20, 30, 40, 50, 100)  # random-system instances (system seed 0) the peers run on
     jobs: int = 1
     lp_repeats: int = 3
-    # the "sampling" section (ltlplan.bench.sampling); it runs `runs` runs of each of our problems
+    # the "sampling" section (benchmarks.sampling); it runs `runs` runs of each of our problems
     sampling_passages: tuple[int, ...] = (1, 2, 3, 4, 6)
     sampling_dts: tuple[float, ...] = (1.0, 0.5, 0.25, 0.1)
     sampling_modes: tuple[str, ...] = ("first", "shortest")
@@ -528,7 +528,7 @@ def encoding_tasks(config: SuiteConfig, _ompl=None) -> list[Task]:
 
 def ompl_status() -> dict:
     """Whether OMPL is importable, its version, and the planners its bindings can build (with the reason if not)."""
-    from ltlplan.bench.peers import PLANNERS, available_planners
+    from benchmarks.peers import PLANNERS, available_planners
 
     try:
         import ompl  # noqa: F401
@@ -569,7 +569,7 @@ def peer_tasks(config: SuiteConfig, ompl: dict | None = None) -> list[Task]:
 
 def _milp_trial(insts: list[Instance], limit: float) -> dict:
     from ltlplan.abstraction import abstract
-    from ltlplan.bench.peers import solve_milp
+    from benchmarks.peers import solve_milp
 
     world = insts[0].world()
     try:
@@ -579,7 +579,7 @@ def _milp_trial(insts: list[Instance], limit: float) -> dict:
 
 
 def _ompl_trial(insts: list[Instance], planner: str, seed: int, limit: float) -> dict:
-    from ltlplan.bench.peers import solve_ompl
+    from benchmarks.peers import solve_ompl
 
     try:
         res = solve_ompl(insts[0].world(), planner=planner, seed=seed, time_limit=limit, isolate=True)
@@ -676,8 +676,8 @@ def _load_average() -> list[float] | None:
 
 
 def sampling_tasks(config: SuiteConfig, ompl=None) -> list[Task]:
-    """The "sampling" section: :func:`ltlplan.bench.sampling.sampling_tasks`."""
-    from ltlplan.bench.sampling import sampling_tasks as tasks
+    """The "sampling" section: :func:`benchmarks.sampling.sampling_tasks`."""
+    from benchmarks.sampling import sampling_tasks as tasks
 
     return tasks(config, ompl)
 
@@ -690,7 +690,7 @@ TASKS = {"table1": table1_tasks, "fig4": fig4_tasks, "strategies": strategy_task
 def _log_line(rec: dict) -> str:
     section = rec.get("section")
     if section == "sampling":
-        from ltlplan.bench.sampling import log_line
+        from benchmarks.sampling import log_line
 
         return log_line(rec)
     if section == "peers":

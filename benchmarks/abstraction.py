@@ -1,4 +1,4 @@
-"""Benchmark of the abstraction: ``python -m ltlplan.bench.abstraction [--repeat N]``.
+"""Benchmark of the abstraction: ``python -m benchmarks.abstraction [--repeat N]``.
 
 Prints, as Markdown tables,
 
@@ -25,7 +25,7 @@ import numpy as np
 from ltlplan.abstraction import abstract
 from ltlplan.abstraction import decompose2d, decompose3d
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
-from ltlplan.bench.scenarios import boxes_3d, maze, random_polygons
+from benchmarks.scenarios import boxes_3d, maze, random_polygons
 from ltlplan.world import World
 
 
@@ -71,7 +71,7 @@ def maze_counts(k: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m ltlplan.bench.abstraction", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.abstraction", description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7, help="timed runs per scenario (default 7; the median is reported)")
     args = ap.parse_args(argv)
 

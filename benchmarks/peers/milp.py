@@ -43,9 +43,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, linprog, milp
 
-from ltlplan.bench.peers.problem import LinearRobot, PeerResult
-from ltlplan.bench.peers.verify import GEOMETRY_TOLERANCE, check_reach, first_goal_step
+from benchmarks.peers.problem import PeerResult
+from benchmarks.peers.verify import GEOMETRY_TOLERANCE, check_reach, first_goal_step
 from ltlplan.errors import SolverError
+from ltlplan.world import Robot
 
 #: The margin δ (metres) is ``max(MARGIN_FLOOR, RELATIVE_MARGIN · max(1, max |vertex coordinate|))``:
 #: ltlplan's own margin, but at least ten times HiGHS's MIP feasibility tolerance
@@ -156,7 +157,7 @@ class _Builder:
         return M, np.array(self.lo, dtype=float), np.array(self.hi, dtype=float)
 
 
-def _continuous_layout(robot: LinearRobot, K: int, box_lo, box_hi):
+def _continuous_layout(robot: Robot, K: int, box_lo, box_hi):
     """Variable bounds of ``x_0..x_K, u_0..u_{K-1}`` (x_0 fixed) and their index maps."""
     n, m = robot.n, robot.m
     lo = np.full((K + 1) * n + K * m, -np.inf)
@@ -184,7 +185,7 @@ def _continuous_layout(robot: LinearRobot, K: int, box_lo, box_hi):
     return lo, hi, xcol, ucol
 
 
-def _add_dynamics(rows: _Builder, robot: LinearRobot, K: int, xcol, ucol) -> None:
+def _add_dynamics(rows: _Builder, robot: Robot, K: int, xcol, ucol) -> None:
     """``x_{t+1} − A x_t − B u_t = 0``."""
     n = robot.n
     for t in range(K):
@@ -200,7 +201,7 @@ def default_margin(graph: nx.Graph) -> float:
     return max(MARGIN_FLOOR, RELATIVE_MARGIN * max(1.0, scale))
 
 
-def _add_halfspaces(rows: _Builder, robot: LinearRobot, xcols, A, b, *, indicator=None, bigM=None, small_m=0.0) -> None:
+def _add_halfspaces(rows: _Builder, robot: Robot, xcols, A, b, *, indicator=None, bigM=None, small_m=0.0) -> None:
     """``A P x <= b``, or ``A P x + M y <= b + M`` (relaxed when the indicator y is 0).
 
     A row whose M is at most ``small_m`` (its hyperplane supports the whole
@@ -235,7 +236,7 @@ class _Attempt:
     time_s: float
 
 
-def _solve_bound(cg: _CellGraph, robot: LinearRobot, K: int, live, p0, *, time_limit: float, margin: float) -> _Attempt:
+def _solve_bound(cg: _CellGraph, robot: Robot, K: int, live, p0, *, time_limit: float, margin: float) -> _Attempt:
     """Build and solve the MILP at bound K over the ``live[t]`` cells."""
     start = time.perf_counter()
     if any(not cells for cells in live):
@@ -319,7 +320,7 @@ def _solve_bound(cg: _CellGraph, robot: LinearRobot, K: int, live, p0, *, time_l
     return _Attempt("feasible", cells, np.array(res.x), size, elapsed)
 
 
-def _polish(cg: _CellGraph, robot: LinearRobot, cells, *, margin: float):
+def _polish(cg: _CellGraph, robot: Robot, cells, *, margin: float):
     """The states and inputs of an LP through the fixed cell sequence, or None if it fails."""
     K = len(cells) - 1
     box_lo, box_hi = cg.vertices.min(axis=0), cg.vertices.max(axis=0)
@@ -354,14 +355,14 @@ def _polish(cg: _CellGraph, robot: LinearRobot, cells, *, margin: float):
     return _split(robot, K, res.x)
 
 
-def _split(robot: LinearRobot, K: int, v) -> tuple[np.ndarray, np.ndarray]:
+def _split(robot: Robot, K: int, v) -> tuple[np.ndarray, np.ndarray]:
     n, m = robot.n, robot.m
     X = np.asarray(v[: (K + 1) * n]).reshape(K + 1, n)
     U = np.asarray(v[(K + 1) * n : (K + 1) * n + K * m]).reshape(K, m)
     return X, U
 
 
-def _reach_lower_bound(cg: _CellGraph, robot: LinearRobot, goal_cells, K0: int, *, deadline: float, max_bound) -> int | None:
+def _reach_lower_bound(cg: _CellGraph, robot: Robot, goal_cells, K0: int, *, deadline: float, max_bound) -> int | None:
     """The first K >= K0 at which the obstacle-free LP reaches the goal cells' bounding box.
 
     A sound lower bound on the first step in the goal: every feasible run is a
@@ -418,7 +419,7 @@ def solve_milp(
     """
     t_start = time.perf_counter()
     deadline = t_start + time_limit
-    robot = LinearRobot.of(world)
+    robot = world.robot
     margin = default_margin(graph) if margin is None else float(margin)
     cg = _cell_graph(graph, margin)
     N = len(cg.cells)

@@ -23,7 +23,7 @@ Every predicate is the world's own (``in_workspace``, ``obstacle_hit``,
 the one the other peers and ltlplan are judged by.  A returned path is
 re-simulated with our dynamics from ``x_0`` (one input per step), truncated at
 the first sample in the goal and passed through
-:func:`~ltlplan.bench.peers.verify.check_reach`; a path that fails is counted as
+:func:`~benchmarks.peers.verify.check_reach`; a path that fails is counted as
 a failure (status ``"rejected"``).
 
 The state space needs finite bounds for sampling.  Position coordinates use the
@@ -51,9 +51,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from ltlplan.bench.peers.problem import LinearRobot, PeerResult
-from ltlplan.bench.peers.verify import GEOMETRY_TOLERANCE, TOLERANCE, check_reach, first_goal_step
+from benchmarks.peers.problem import PeerResult, simulate
+from benchmarks.peers.verify import GEOMETRY_TOLERANCE, TOLERANCE, check_reach, first_goal_step
 from ltlplan.errors import SolverError
+from ltlplan.world import Robot
 
 PLANNERS = ("RRT", "SST", "KPIECE1", "EST")
 
@@ -141,7 +142,7 @@ def _seed_once(ou, seed: int) -> bool:
     return True
 
 
-def _reach_change(robot: LinearRobot, span: float, *, max_horizon: int = 10_000) -> np.ndarray:
+def _reach_change(robot: Robot, span: float, *, max_horizon: int = 10_000) -> np.ndarray:
     """Per coordinate, ``u_max Σ_{k<H} |A^k B| 1``: the largest change reachable in H steps.
 
     H is the first horizon at which some position coordinate's reachable change
@@ -161,7 +162,7 @@ def _reach_change(robot: LinearRobot, span: float, *, max_horizon: int = 10_000)
     return total
 
 
-def sampling_box(world, robot: LinearRobot) -> tuple[np.ndarray, np.ndarray]:
+def sampling_box(world, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """The finite box OMPL samples states in (see the module docstring)."""
     w_lo, w_hi = (np.asarray(v, dtype=float) for v in world.workspace.bounds)
     pos = list(robot.position)
@@ -182,7 +183,7 @@ def sampling_box(world, robot: LinearRobot) -> tuple[np.ndarray, np.ndarray]:
 class _Model:
     """The world's exact predicates on states, with counters."""
 
-    def __init__(self, world, robot: LinearRobot, goal: str) -> None:
+    def __init__(self, world, robot: Robot, goal: str) -> None:
         self.world, self.robot, self.goal = world, robot, goal
         self.region = world.regions[goal]
         self.pos = list(robot.position)
@@ -307,7 +308,7 @@ def _solve_ompl(world, *, planner, seed, time_limit, goal, max_control_steps, pa
     t_start = time.perf_counter()
     api = _Bindings()
     ob, oc, ou = api.ob, api.oc, api.ou
-    robot = LinearRobot.of(world)
+    robot = world.robot
     model = _Model(world, robot, goal)
     n, m = robot.n, robot.m
     dt = robot.dt if robot.dt is not None else 1.0
@@ -396,7 +397,7 @@ def _solve_ompl(world, *, planner, seed, time_limit, goal, max_control_steps, pa
     info = {"planner_time_s": planner_time, "ompl_steps": int(reps.sum()), "controls": len(controls)}
     if np.any(np.abs(durations - reps) > 1e-6) or np.any(reps < 1):
         return result("rejected", violation="a control duration is not a whole number of steps", **info)
-    X = robot.simulate(controls, reps)
+    X = simulate(robot, controls, steps_per_input=reps)
     U = np.repeat(controls, reps, axis=0)
     boundaries = np.concatenate([[0], np.cumsum(reps)])
     scale = 1.0 + float(np.max(np.abs(X)))

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ltlplan.bench.peers.problem import LinearRobot
+from ltlplan.world import Robot
 
 #: Relative tolerance for the dynamics, x_0 and bounds (as in ltlplan.planner.verify).
 TOLERANCE = 1e-6
@@ -33,7 +33,7 @@ def in_goal(world, p, goal: str) -> bool:
     return goal in world.labels_at(p, tol=GEOMETRY_TOLERANCE)
 
 
-def first_goal_step(world, robot: LinearRobot, states, goal: str) -> int | None:
+def first_goal_step(world, robot: Robot, states, goal: str) -> int | None:
     """The first t with ``P x_t`` in ``goal``, or None."""
     for t, x in enumerate(np.asarray(states, dtype=float)):
         if in_goal(world, x[list(robot.position)], goal):
@@ -46,7 +46,7 @@ def check_reach(world, states, inputs, *, goal: str = "goal", avoid: str | None 
 
     See the module docstring for the checks, in order.
     """
-    robot = LinearRobot.of(world)
+    robot = world.robot
     X = np.asarray(states, dtype=float)
     U = np.asarray(inputs, dtype=float)
     if X.ndim != 2 or X.shape[1] != robot.n or len(X) < 1:

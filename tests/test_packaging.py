@@ -1,0 +1,91 @@
+"""The distribution: the wheel holds the library only, and the library never imports the benchmarks or the tests.
+
+``benchmarks/`` and ``tests/`` are checkout-only (the sdist keeps them); both
+may import ``ltlplan``, never the other way round.  The import check reads the
+source with :mod:`ast` (every ``import``/``from`` statement, at any depth, and
+``importlib.import_module``/``__import__`` calls with a literal name), so an
+import hidden inside a function counts too.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib.util
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import ltlplan
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Top-level packages of the checkout that the library must not import.
+CHECKOUT_ONLY = ("benchmarks", "tests")
+
+
+def imported_names(path: Path) -> list[tuple[int, str]]:
+    """(line, absolute module name) of every import in the file at ``path`` (relative imports are skipped)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.append((node.lineno, node.module))
+        elif isinstance(node, ast.Call) and node.args:
+            func = node.func
+            name = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", None)
+            arg = node.args[0]
+            if name in ("import_module", "__import__"):
+                if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+                    found.append((node.lineno, arg.value))
+                elif isinstance(arg, ast.JoinedStr) and arg.values and isinstance(arg.values[0], ast.Constant):
+                    found.append((node.lineno, str(arg.values[0].value)))  # f"pkg.{name}": its literal head
+    return found
+
+
+def checkout_imports(path: Path) -> list[str]:
+    """The imports of checkout-only packages in one file, as ``path:line: name``."""
+    return [f"{path.relative_to(ROOT)}:{line}: {name}" for line, name in imported_names(path)
+            if name.split(".")[0] in CHECKOUT_ONLY]
+
+
+def test_the_library_imports_neither_benchmarks_nor_tests():
+    files = sorted((ROOT / "ltlplan").rglob("*.py"))
+    assert len(files) > 20  # the whole package is scanned
+    offenders = [hit for path in files for hit in checkout_imports(path)]
+    assert offenders == [], "ltlplan imports checkout-only code:\n" + "\n".join(offenders)
+
+
+def test_the_import_scan_sees_every_kind_of_import(tmp_path):
+    # the scan is what the test above relies on: it must find imports at any depth and dynamic ones
+    source = ("import os\nfrom . import errors\n\ndef f():\n    import benchmarks.suite\n"
+              "    from tests.support import lp_oracle\n"
+              "    importlib.import_module('benchmarks')\n    importlib.import_module(f'tests.{x}')\n")
+    path = tmp_path / "probe.py"
+    path.write_text(source, encoding="utf-8")
+    names = [name for _, name in imported_names(path)]
+    assert names == ["os", "benchmarks.suite", "tests.support", "benchmarks", "tests."]
+    # and the benchmarks do import the library and themselves, which the scan reports
+    assert any(name.startswith("benchmarks.") for _, name in imported_names(ROOT / "benchmarks" / "__main__.py"))
+
+
+def test_the_wheel_holds_the_library_only(tmp_path):
+    if importlib.util.find_spec("hatchling") is None:
+        pytest.skip("hatchling (the build backend, in the 'test' extra) is not installed: cannot build the wheel "
+                    "without network access (pip install hatchling, or pip install '.[test]')")
+    build = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "--no-build-isolation", "-q", "-w", str(tmp_path)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert build.returncode == 0, build.stderr
+    wheels = list(tmp_path.glob("ltlplan-*.whl"))
+    assert len(wheels) == 1, sorted(p.name for p in tmp_path.iterdir())
+    with zipfile.ZipFile(wheels[0]) as whl:
+        names = whl.namelist()
+    top = {name.split("/", 1)[0] for name in names}
+    assert top == {"ltlplan", f"ltlplan-{ltlplan.__version__}.dist-info"}, sorted(top)
+    assert "ltlplan/grammar/ltl.lark" in names and "ltlplan/__init__.py" in names
+    assert not [n for n in names if n.startswith(("ltlplan/bench/", "ltlplan/cli/bench.py", "ltlplan/continuous/bench.py"))]
