@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
+from benchmarks.scenarios import boxes_3d, maze, random_polygons
 from ltlplan.abstraction import abstract
 from ltlplan.abstraction import decompose2d, decompose3d
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
-from benchmarks.scenarios import boxes_3d, maze, random_polygons
 from ltlplan.world import World
 
 

@@ -120,7 +120,7 @@ def run_one(world, graph, visits, loop_visit, *, variant: str, ending: str, comp
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.timing", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the three target mazes and the rooms lasso only")
     ap.add_argument("--variant", action="append", choices=("estimate", "uniform", "ones"))
     ap.add_argument("--ending", action="append", choices=("free", "rest", "lasso"))

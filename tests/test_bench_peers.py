@@ -23,7 +23,7 @@ from scipy.optimize import linprog
 from shapely.geometry import LineString, Point, box
 
 from ltlplan.abstraction.cells import Cell
-from benchmarks.peers import check_reach, solve_milp
+from benchmarks.peers import check_reach, simulate, solve_milp
 from benchmarks.peers.milp import default_margin
 from ltlplan.world import World
 
@@ -351,3 +351,14 @@ def test_runner_table_counts_failures_at_the_limit():
     lines = _table(recs, {"milp": 600.0, "ompl-RRT": 60.0}).splitlines()
     assert lines[2] == "| milp | 1 | 1/1 | 0.50 | 0.50 | 13.00 |"
     assert lines[3] == "| ompl-RRT | 1 | 2/3 | 3.00 | 4.00 | 35.00 |"
+
+
+def test_simulate_holds_each_input_for_its_steps():
+    robot = grid_world(2, 2, set(), (0, 0), (1, 1), model="double_integrator", dt=0.5).robot
+    U = np.array([[0.1, -0.2], [0.3, 0.0]])
+    X = simulate(robot, U, steps_per_input=[2, 1])
+    assert X.shape == (4, robot.n) and np.array_equal(X[0], robot.x0)
+    for t, u in enumerate([U[0], U[0], U[1]]):
+        assert np.allclose(X[t + 1], robot.A @ X[t] + robot.B @ u)
+    assert simulate(robot, U).shape == (3, robot.n)  # one step per input by default
+    assert np.array_equal(simulate(robot, U)[1], X[1])

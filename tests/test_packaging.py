@@ -12,6 +12,7 @@ from __future__ import annotations
 import ast
 import importlib.util
 import subprocess
+import tarfile
 import sys
 import zipfile
 from pathlib import Path
@@ -89,3 +90,19 @@ def test_the_wheel_holds_the_library_only(tmp_path):
     assert top == {"ltlplan", f"ltlplan-{ltlplan.__version__}.dist-info"}, sorted(top)
     assert "ltlplan/grammar/ltl.lark" in names and "ltlplan/__init__.py" in names
     assert not [n for n in names if n.startswith(("ltlplan/bench/", "ltlplan/cli/bench.py", "ltlplan/continuous/bench.py"))]
+
+
+def test_the_sdist_keeps_the_checkout(tmp_path):
+    if importlib.util.find_spec("hatchling") is None:
+        pytest.skip("hatchling (the build backend, in the 'test' extra) is not installed")
+    build = subprocess.run(
+        [sys.executable, "-c", f"from hatchling.build import build_sdist; print(build_sdist({str(tmp_path)!r}))"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )
+    assert build.returncode == 0, build.stderr
+    with tarfile.open(tmp_path / build.stdout.strip().splitlines()[-1]) as sdist:
+        names = {name.split("/", 1)[1] for name in sdist.getnames() if "/" in name}
+    for kept in ("benchmarks/__main__.py", "benchmarks/peers/milp.py", "tests/support/ltl_oracle.py", "pyproject.toml"):
+        assert kept in names
+    # only the top-level directories: no tests/ or benchmarks/ of something deeper (a venv in the checkout)
+    assert not [n for n in names if "/benchmarks/" in n or "/tests/" in n and not n.startswith("tests/")]

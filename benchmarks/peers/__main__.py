@@ -15,9 +15,9 @@ import statistics
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
-from ltlplan.abstraction import abstract
 from benchmarks.peers import available_planners, solve_milp, solve_ompl
 from benchmarks.scenarios import maze
+from ltlplan.abstraction import abstract
 from ltlplan.world import World
 
 
