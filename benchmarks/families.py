@@ -56,6 +56,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from benchmarks.scenarios import robot
 from ltlplan.spec import Atom, Formula, parse, size, substitute
 from ltlplan.spec.formula import Binary, Unary
 from tests.support.ltl_oracle import Quotient, complete_quotient, graph_witness, trace_holds, value_at_start, world_quotient
@@ -562,8 +563,6 @@ def venn_world(k: int, *, model: str = "single_integrator", start: str = "empty"
     if start not in STARTS:
         raise ValueError(f"start must be one of {sorted(STARTS)}, not {start!r}")
     col, row = STARTS[start]
-    from benchmarks.scenarios import robot
-
     s, side = GRID, 4 * GRID
     base = [
         [[2 * s, 4 * s], [0.0, side]],

@@ -14,10 +14,12 @@ all succeed counts the failures at the time limit (so it never flatters).
 
 from __future__ import annotations
 
-import math
 import re
 import statistics
 from collections import defaultdict
+
+from benchmarks import sampling
+from benchmarks.tables import fmt_s, table
 
 #: The seed's Table I (seconds): abstraction, DIS-PLAN, CON-PLAN, RRT, LTL OPT (MATLAB + SAT4J + CPLEX, i7 3.4 GHz, 8 GB).
 SEED_TABLE1 = {
@@ -53,19 +55,6 @@ def _median(values):
     return statistics.median(values) if values else None
 
 
-def fmt_s(x, digits: int = 3) -> str:
-    """A time in seconds: 3 significant-ish decimals, '–' for missing."""
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "–"
-    if x >= 100:
-        return f"{x:.0f}"
-    if x >= 10:
-        return f"{x:.1f}"
-    if x >= 1:
-        return f"{x:.2f}"
-    return f"{x:.{digits}f}"
-
-
 def fmt_spread(values, digits: int = 3) -> str:
     """``median (min–max)`` of the values (just the value when there is one)."""
     values = [v for v in values if v is not None]
@@ -84,13 +73,6 @@ def _ratio(x) -> str:
     if x is None:
         return "–"
     return f"{x:.0f}x" if x >= 100 else f"{x:.1f}x"
-
-
-def table(header: list[str], rows: list[list[str]]) -> str:
-    """A markdown table."""
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(out)
 
 
 def _section(results: dict, name: str) -> list[dict]:
@@ -588,9 +570,7 @@ def render_targets(results: dict) -> str:
 
 def render_sampling(results: dict) -> str:
     """The "Sampling rate" block (:func:`benchmarks.sampling.render_sampling`)."""
-    from benchmarks.sampling import render_sampling as render
-
-    return render(results)
+    return sampling.render_sampling(results)
 
 
 RENDERERS = {

@@ -36,7 +36,19 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from benchmarks.suite import Instance, Task, error_record, spec_headers
+from benchmarks.records import (
+    Instance,
+    Task,
+    error_record,
+    load_results,
+    merge_results,
+    ompl_status,
+    resolve_world,
+    save_results,
+    spec_headers,
+)
+from benchmarks.scenarios import robot
+from benchmarks.tables import fmt_s, table
 
 SECTION = "sampling"
 MODES = ("first", "shortest")
@@ -68,8 +80,6 @@ def patrol_world_dict(dt: float, *, u_max: float = 1.0) -> dict:
     The double integrator starts at rest in the left room, inside ``a``;
     ``G F a & G F b`` makes it cross the door twice per lap.
     """
-    from benchmarks.scenarios import robot
-
     return {
         "description": "Two 10 m rooms joined by one 2 m door in the wall between them; a (left) and b (right) at the far ends.",
         "workspace": {"box": [[0.0, 20.5], [0.0, 10.0]]},
@@ -233,7 +243,6 @@ def sampling_tasks(config, ompl: dict | None = None) -> list[Task]:
 
 
 def _spec_tasks(config, mode: str, skips: _Skips) -> list[Task]:
-    from benchmarks.suite import _resolve_world
 
     out = []
     paths = sorted(Path(config.specs_dir).glob("*.ltl"))
@@ -241,7 +250,7 @@ def _spec_tasks(config, mode: str, skips: _Skips) -> list[Task]:
         paths = [p for p in paths if p.stem in config.sampling_specs or p.name in config.sampling_specs]
     for path in paths:
         headers = spec_headers(path.read_text(encoding="utf-8", errors="replace"))
-        world_path = _resolve_world(path, headers["world"]) if "world" in headers else None
+        world_path = resolve_world(path, headers["world"]) if "world" in headers else None
         for dt in _dts(config.sampling_spec_dts):
             head = {"group": "spec", "instance": path.stem, "problem": f"{path.stem}-dt{dt:g}", "dt": dt, "run": 0,
                     "spec": path.name, "world": headers.get("world"), "expect": headers.get("expect"),
@@ -325,8 +334,6 @@ def _milp_tasks(config) -> list[Task]:
 
 def _ompl_tasks(config, ompl: dict | None) -> list[Task]:
     if ompl is None:
-        from benchmarks.suite import ompl_status
-
         ompl = ompl_status()
     planners = [p for p in (config.sampling_ompl_planners or ompl["planners"]) if p in ompl["planners"]]
     seeds = config.sampling_ompl_seeds
@@ -510,8 +517,6 @@ def peer_summary(results: dict) -> dict[str, dict]:
 
 
 def _fmt(x) -> str:
-    from benchmarks.report import fmt_s
-
     return fmt_s(x)
 
 
@@ -763,8 +768,6 @@ def consistency_line(results: dict) -> str:
 
 
 def _table(header, rows) -> str:
-    from benchmarks.report import table
-
     return table(header, rows)
 
 
@@ -925,11 +928,9 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
     The records are ours from ``ours`` and the peer records from ``peers``;
     ``meta["sampling_run"]`` describes the run (both commands, machine, load,
     OMPL).  With ``base`` (the page's earlier result) the section is merged
-    into it (:func:`benchmarks.suite.merge_results`) and ``base``'s own
+    into it (:func:`benchmarks.records.merge_results`) and ``base``'s own
     meta is kept, since the setup block describes the earlier sections.
     """
-    from benchmarks.suite import merge_results
-
     a, b = ours["meta"], peers["meta"]
     recs = [r for r in ours["records"] if r.get("section") == SECTION and r.get("group") != "peer"]
     recs += [r for r in peers["records"] if r.get("section") == SECTION and r.get("group") == "peer"]
@@ -960,8 +961,6 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
 def main(argv=None) -> int:
     """``python -m benchmarks.sampling join OURS PEERS [--merge BASE] --out OUT``."""
     import argparse
-
-    from benchmarks.suite import load_results, save_results
 
     ap = argparse.ArgumentParser(prog="python -m benchmarks.sampling", description=join_runs.__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)

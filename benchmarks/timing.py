@@ -24,23 +24,22 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.records import Instance
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.planner import timing as T
 from ltlplan.planner.search import _initial_cells
 from ltlplan.spec import parse
+from ltlplan.world import World
 
 #: Seconds each retime may take before it counts as a timeout.
 RETIME_LIMIT = 60.0
-ROOMS = Path(__file__).resolve().parents[2] / "specs" / "worlds" / "rooms.json"
+ROOMS = Path(__file__).resolve().parents[1] / "specs" / "worlds" / "rooms.json"  # benchmarks/ is at the root
 
 
 def instances(quick: bool = False):
     """``(name, world, spec)`` of the measured instances."""
-    from benchmarks.suite import Instance
-    from ltlplan.world import World
-
     out = []
     mazes = [(4, 0.5), (4, 0.25), (2, 0.1)] if quick else [(1, 0.5), (2, 0.5), (3, 0.5), (4, 0.5), (4, 0.25), (2, 0.1),
                                                            (1, 1.0), (2, 1.0), (3, 1.0), (4, 1.0), (4, 0.1)]

@@ -73,6 +73,74 @@ def test_the_import_scan_sees_every_kind_of_import(tmp_path):
     assert any(name.startswith("benchmarks.") for _, name in imported_names(ROOT / "benchmarks" / "__main__.py"))
 
 
+def module_name(path: Path) -> str:
+    """The dotted module name of a file under the repository root (a package is its ``__init__``)."""
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def import_graph(*packages: str) -> dict[str, set[str]]:
+    """Module -> the modules of ``packages`` it imports (``from pkg import mod`` counts as importing ``pkg.mod``)."""
+    files = {module_name(f): f for pkg in packages for f in sorted((ROOT / pkg).rglob("*.py"))}
+    graph = {}
+    for name, path in files.items():
+        targets = set()
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                heads = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                heads = [a.name for a in node.names]
+            else:
+                continue
+            targets |= {h for h in heads if h in files and h != name}
+        graph[name] = targets
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan), each sorted."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_checkout_packages_have_no_import_cycles():
+    # imports inside functions count: a cycle hidden behind a function-level import is still a cycle
+    graph = import_graph("benchmarks", "tests")
+    assert "benchmarks.sampling" in graph["benchmarks.report"]  # the graph sees imports (and `from pkg import mod`)
+    assert cycles(graph) == []
+
+
+def test_the_cycle_finder_finds_cycles():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+
+
 def test_the_wheel_holds_the_library_only(tmp_path):
     if importlib.util.find_spec("hatchling") is None:
         pytest.skip("hatchling (the build backend, in the 'test' extra) is not installed: cannot build the wheel "
