@@ -24,8 +24,8 @@ from shapely.geometry import LineString, Point, box
 
 from ltlplan.abstraction import CellGraph
 from ltlplan.abstraction.cells import Cell
-from ltlplan.bench.peers import LinearRobot, check_reach, solve_milp
-from ltlplan.bench.peers.milp import default_margin
+from benchmarks.peers import check_reach, simulate, solve_milp
+from benchmarks.peers.milp import default_margin
 from ltlplan.world import World
 
 # --------------------------------------------------------------------------
@@ -75,7 +75,7 @@ def grid_graph(rows, cols, blocked, world):
 
 def shapely_violation(world, blocked, states):
     """The first sample or segment meeting an obstacle's interior by more than 1e-7, by shapely."""
-    robot = LinearRobot.of(world)
+    robot = world.robot
     P = np.asarray(states)[:, list(robot.position)]
     obstacles = [box(c, r, c + 1, r + 1).buffer(-1e-7) for r, c in blocked]
     ws = box(0, 0, world.workspace.hi[0], world.workspace.hi[1]).buffer(1e-7)
@@ -90,7 +90,7 @@ def shapely_violation(world, blocked, states):
 
 
 def assert_valid_run(world, blocked, res, goal_square):
-    robot = LinearRobot.of(world)
+    robot = world.robot
     X, U = res.states, res.inputs
     assert X.shape == (res.steps + 1, robot.n) and U.shape == (res.steps, robot.m)
     assert np.allclose(X[0], robot.x0)
@@ -109,7 +109,7 @@ def assert_valid_run(world, blocked, res, goal_square):
 
 def walk_lp_feasible(world, squares, margin):
     """Whether some run visits the squares ``squares[0..K]`` in order, one per step (independent LP)."""
-    robot = LinearRobot.of(world)
+    robot = world.robot
     K = len(squares) - 1
     n, m = robot.n, robot.m
     nv = K * n + K * m  # x_1..x_K, u_0..u_{K-1}
@@ -341,7 +341,7 @@ def test_check_reach_finds_each_kind_of_violation():
 
 
 def test_runner_table_counts_failures_at_the_limit():
-    from ltlplan.bench.peers.__main__ import _table
+    from benchmarks.peers.__main__ import _table
 
     recs = [
         {"peer": "ompl-RRT", "passages": 1, "solved": True, "time_s": 2.0, "steps": 30},
@@ -352,3 +352,14 @@ def test_runner_table_counts_failures_at_the_limit():
     lines = _table(recs, {"milp": 600.0, "ompl-RRT": 60.0}).splitlines()
     assert lines[2] == "| milp | 1 | 1/1 | 0.50 | 0.50 | 13.00 |"
     assert lines[3] == "| ompl-RRT | 1 | 2/3 | 3.00 | 4.00 | 35.00 |"
+
+
+def test_simulate_holds_each_input_for_its_steps():
+    robot = grid_world(2, 2, set(), (0, 0), (1, 1), model="double_integrator", dt=0.5).robot
+    U = np.array([[0.1, -0.2], [0.3, 0.0]])
+    X = simulate(robot, U, steps_per_input=[2, 1])
+    assert X.shape == (4, robot.n) and np.array_equal(X[0], robot.x0)
+    for t, u in enumerate([U[0], U[0], U[1]]):
+        assert np.allclose(X[t + 1], robot.A @ X[t] + robot.B @ u)
+    assert simulate(robot, U).shape == (3, robot.n)  # one step per input by default
+    assert np.array_equal(simulate(robot, U)[1], X[1])

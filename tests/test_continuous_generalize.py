@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlplan.continuous import LpSession, explain
-from ltlplan.continuous.bench import box_cells
+from tests.support.box_instances import box_cells
 from ltlplan.continuous.explain import core_lemma
 from ltlplan.continuous.generalize import _variants, generalize, witness_cells
 from ltlplan.continuous.lemma import Lemma

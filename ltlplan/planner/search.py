@@ -265,7 +265,7 @@ class _Run:
             shapes.append(dict(loop_visit=None) if self.free_end else dict(rest=True))
         shapes.append(dict(loop_visit=loop_visit))
         session = self.session
-        t0, calls0 = tally.elapsed(), session.stats.calls
+        t0, calls0, verify0 = tally.elapsed(), session.stats.calls, tally.time_verify_s
         try:
             for shape in shapes:
                 timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, session=session, **shape,
@@ -285,7 +285,8 @@ class _Run:
                 found = self.verified(timing.cells, timing.loop, timing.result)
                 if found is not None:
                     tally.lp_calls += session.stats.calls - calls0
-                    tally.time_lp_s += tally.elapsed() - t0
+                    # the LPs' time: the timing search's time without the verifications counted in time_verify_s
+                    tally.time_lp_s += tally.elapsed() - t0 - (tally.time_verify_s - verify0)
                     tally.timing_visits = len(visits)
                     tally.time_timing_s = tally.elapsed() - t0
                     return self.restamp(self.finish(found), timing.K)

@@ -36,7 +36,19 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from ltlplan.bench.suite import Instance, Task, error_record, spec_headers
+from benchmarks.records import (
+    Instance,
+    Task,
+    error_record,
+    load_results,
+    merge_results,
+    ompl_status,
+    resolve_world,
+    save_results,
+    spec_headers,
+)
+from benchmarks.scenarios import robot
+from benchmarks.tables import fmt_s, table
 
 SECTION = "sampling"
 MODES = ("first", "shortest")
@@ -68,8 +80,6 @@ def patrol_world_dict(dt: float, *, u_max: float = 1.0) -> dict:
     The double integrator starts at rest in the left room, inside ``a``;
     ``G F a & G F b`` makes it cross the door twice per lap.
     """
-    from ltlplan.bench.scenarios import robot
-
     return {
         "description": "Two 10 m rooms joined by one 2 m door in the wall between them; a (left) and b (right) at the far ends.",
         "workspace": {"box": [[0.0, 20.5], [0.0, 10.0]]},
@@ -87,7 +97,7 @@ def patrol_world(dt: float):
     """The validated :func:`patrol_world_dict`."""
     from ltlplan.world import World
 
-    return World.from_dict(patrol_world_dict(dt), source="patrol (ltlplan.bench.sampling)")
+    return World.from_dict(patrol_world_dict(dt), source="patrol (benchmarks.sampling)")
 
 
 def world_with_dt(path: Path, dt: float):
@@ -123,7 +133,7 @@ def run_plan(world_fn, spec, *, mode: str, timeout: float, head: dict) -> dict:
                 "error": rec["error"], **{k: None for k in _KEYS}}
     wall = time.perf_counter() - t
     s = result.stats.as_dict()
-    rec = {**head, "status": result.status, "horizon": int(result.horizon) if result.horizon is not None else None,
+    rec = {**head, "status": result.status.value, "horizon": int(result.horizon) if result.horizon is not None else None,
            "loop": result.loop, "wall_s": wall, "error": None, **{k: s.get(k) for k in _KEYS}}
     rec["timed_out"] = result.status == "unknown" and (s.get("time_total_s") or wall) >= timeout * 0.999
     return rec
@@ -233,7 +243,6 @@ def sampling_tasks(config, ompl: dict | None = None) -> list[Task]:
 
 
 def _spec_tasks(config, mode: str, skips: _Skips) -> list[Task]:
-    from ltlplan.bench.suite import _resolve_world
 
     out = []
     paths = sorted(Path(config.specs_dir).glob("*.ltl"))
@@ -241,7 +250,7 @@ def _spec_tasks(config, mode: str, skips: _Skips) -> list[Task]:
         paths = [p for p in paths if p.stem in config.sampling_specs or p.name in config.sampling_specs]
     for path in paths:
         headers = spec_headers(path.read_text(encoding="utf-8", errors="replace"))
-        world_path = _resolve_world(path, headers["world"]) if "world" in headers else None
+        world_path = resolve_world(path, headers["world"]) if "world" in headers else None
         for dt in _dts(config.sampling_spec_dts):
             head = {"group": "spec", "instance": path.stem, "problem": f"{path.stem}-dt{dt:g}", "dt": dt, "run": 0,
                     "spec": path.name, "world": headers.get("world"), "expect": headers.get("expect"),
@@ -300,7 +309,7 @@ def _milp_tasks(config) -> list[Task]:
 
         def go(group=group, inst=inst, dt=dt, family=family) -> list[dict]:
             from ltlplan.abstraction import abstract
-            from ltlplan.bench.peers import solve_milp
+            from benchmarks.peers import solve_milp
 
             head = {**_peer_head(group, inst, dt), "peer": "milp", "seed": None, "time_limit_s": config.sampling_milp_time_limit}
             at = timed_out.get(family)
@@ -325,8 +334,6 @@ def _milp_tasks(config) -> list[Task]:
 
 def _ompl_tasks(config, ompl: dict | None) -> list[Task]:
     if ompl is None:
-        from ltlplan.bench.suite import ompl_status
-
         ompl = ompl_status()
     planners = [p for p in (config.sampling_ompl_planners or ompl["planners"]) if p in ompl["planners"]]
     seeds = config.sampling_ompl_seeds
@@ -339,7 +346,7 @@ def _ompl_tasks(config, ompl: dict | None) -> list[Task]:
         for p in planners:
             for s in range(1, seeds + 1):
                 def go(group=group, inst=inst, dt=dt, p=p, s=s, family=family) -> list[dict]:
-                    from ltlplan.bench.peers import solve_ompl
+                    from benchmarks.peers import solve_ompl
 
                     limit = config.sampling_ompl_time_limit
                     head = {**_peer_head(group, inst, dt), "peer": f"ompl-{p}", "seed": s, "time_limit_s": limit,
@@ -510,8 +517,6 @@ def peer_summary(results: dict) -> dict[str, dict]:
 
 
 def _fmt(x) -> str:
-    from ltlplan.bench.report import fmt_s
-
     return fmt_s(x)
 
 
@@ -763,8 +768,6 @@ def consistency_line(results: dict) -> str:
 
 
 def _table(header, rows) -> str:
-    from ltlplan.bench.report import table
-
     return table(header, rows)
 
 
@@ -925,11 +928,9 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
     The records are ours from ``ours`` and the peer records from ``peers``;
     ``meta["sampling_run"]`` describes the run (both commands, machine, load,
     OMPL).  With ``base`` (the page's earlier result) the section is merged
-    into it (:func:`ltlplan.bench.suite.merge_results`) and ``base``'s own
+    into it (:func:`benchmarks.records.merge_results`) and ``base``'s own
     meta is kept, since the setup block describes the earlier sections.
     """
-    from ltlplan.bench.suite import merge_results
-
     a, b = ours["meta"], peers["meta"]
     recs = [r for r in ours["records"] if r.get("section") == SECTION and r.get("group") != "peer"]
     recs += [r for r in peers["records"] if r.get("section") == SECTION and r.get("group") == "peer"]
@@ -958,12 +959,10 @@ def join_runs(ours: dict, peers: dict, base: dict | None = None) -> dict:
 
 
 def main(argv=None) -> int:
-    """``python -m ltlplan.bench.sampling join OURS PEERS [--merge BASE] --out OUT``."""
+    """``python -m benchmarks.sampling join OURS PEERS [--merge BASE] --out OUT``."""
     import argparse
 
-    from ltlplan.bench.suite import load_results, save_results
-
-    ap = argparse.ArgumentParser(prog="python -m ltlplan.bench.sampling", description=join_runs.__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.sampling", description=join_runs.__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
     j = sub.add_parser("join", help="join the two processes of one sampling run")
     j.add_argument("ours")

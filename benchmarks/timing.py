@@ -1,6 +1,6 @@
 """Benchmarks of the timing search alone (:mod:`ltlplan.planner.timing`), for ``docs/design-timing.md``.
 
-``python -m ltlplan.bench.timing [--quick] [--variant NAME ...] [--json out.json]``
+``python -m benchmarks.timing [--quick] [--variant NAME ...] [--json out.json]``
 
 For each instance the visit sequence is the product witness of
 :func:`ltlplan.discrete.graph_satisfiable` (collapsed), and each variant is
@@ -24,23 +24,22 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.records import Instance
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
 from ltlplan.planner import timing as T
 from ltlplan.planner.start import initial_cells
 from ltlplan.spec import parse
+from ltlplan.world import World
 
 #: Seconds each retime may take before it counts as a timeout.
 RETIME_LIMIT = 60.0
-ROOMS = Path(__file__).resolve().parents[2] / "specs" / "worlds" / "rooms.json"
+ROOMS = Path(__file__).resolve().parents[1] / "specs" / "worlds" / "rooms.json"  # benchmarks/ is at the root
 
 
 def instances(quick: bool = False):
     """``(name, world, spec)`` of the measured instances."""
-    from ltlplan.bench.suite import Instance
-    from ltlplan.world import World
-
     out = []
     mazes = [(4, 0.5), (4, 0.25), (2, 0.1)] if quick else [(1, 0.5), (2, 0.5), (3, 0.5), (4, 0.5), (4, 0.25), (2, 0.1),
                                                            (1, 1.0), (2, 1.0), (3, 1.0), (4, 1.0), (4, 0.1)]
@@ -121,7 +120,7 @@ def run_one(world, graph, visits, loop_visit, *, variant: str, ending: str, comp
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.timing", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the three target mazes and the rooms lasso only")
     ap.add_argument("--variant", action="append", choices=("estimate", "uniform", "ones"))
     ap.add_argument("--ending", action="append", choices=("free", "rest", "lasso"))

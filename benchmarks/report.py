@@ -1,4 +1,4 @@
-"""Markdown tables and pictures of a benchmark result (:func:`ltlplan.bench.suite.run_suite`).
+"""Markdown tables and pictures of a benchmark result (:func:`benchmarks.suite.run_suite`).
 
 ``render_sections(results)`` returns the generated blocks by name;
 ``update_document(text, blocks)`` replaces, in a markdown file, the text
@@ -14,10 +14,12 @@ all succeed counts the failures at the time limit (so it never flatters).
 
 from __future__ import annotations
 
-import math
 import re
 import statistics
 from collections import defaultdict
+
+from benchmarks import sampling
+from benchmarks.tables import fmt_s, table
 
 #: The seed's Table I (seconds): abstraction, DIS-PLAN, CON-PLAN, RRT, LTL OPT (MATLAB + SAT4J + CPLEX, i7 3.4 GHz, 8 GB).
 SEED_TABLE1 = {
@@ -53,19 +55,6 @@ def _median(values):
     return statistics.median(values) if values else None
 
 
-def fmt_s(x, digits: int = 3) -> str:
-    """A time in seconds: 3 significant-ish decimals, '–' for missing."""
-    if x is None or (isinstance(x, float) and math.isnan(x)):
-        return "–"
-    if x >= 100:
-        return f"{x:.0f}"
-    if x >= 10:
-        return f"{x:.1f}"
-    if x >= 1:
-        return f"{x:.2f}"
-    return f"{x:.{digits}f}"
-
-
 def fmt_spread(values, digits: int = 3) -> str:
     """``median (min–max)`` of the values (just the value when there is one)."""
     values = [v for v in values if v is not None]
@@ -84,13 +73,6 @@ def _ratio(x) -> str:
     if x is None:
         return "–"
     return f"{x:.0f}x" if x >= 100 else f"{x:.1f}x"
-
-
-def table(header: list[str], rows: list[list[str]]) -> str:
-    """A markdown table."""
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(out)
 
 
 def _section(results: dict, name: str) -> list[dict]:
@@ -151,10 +133,30 @@ BLOCK_SECTIONS = {
 }
 
 
+#: The suite's command line (before issue 11 it was the ``ltlplan bench`` subcommand, with the same options).
+COMMAND = "python -m benchmarks"
+
+#: Old spellings in recorded commands and their present ones: the options and the code are the same.
+_RENAMED = ((re.compile(r"\bltlplan bench\b"), COMMAND), (re.compile(r"\bltlplan\.bench\b"), "benchmarks"))
+
+
+def current_command(recorded: str | None) -> str:
+    """A recorded command as it is typed today (``ltlplan bench`` is now ``python -m benchmarks``).
+
+    Results keep the command that made them; the generated text shows the one a
+    reader can rerun, so a result measured before the benchmarks left the
+    library is rendered with the new spelling of the same options.
+    """
+    text = recorded or COMMAND
+    for pattern, now in _RENAMED:
+        text = pattern.sub(now, text)
+    return text
+
+
 def generated_by(results: dict, sections=None) -> str:
     """The provenance line of a block: the command(s), start time(s) and commit(s) that measured its sections."""
     meta = results.get("meta", {})
-    default = {"command": meta.get("command") or "ltlplan bench", "started": meta.get("started", "?"), "git": meta.get("git")}
+    default = {"command": meta.get("command"), "started": meta.get("started", "?"), "git": meta.get("git")}
     prov = meta.get("provenance")
     if not prov:  # a result without per-section provenance: one run made everything
         stamps = {name: default for name in sections or ("all",)}
@@ -166,7 +168,7 @@ def generated_by(results: dict, sections=None) -> str:
     parts = []
     for (cmd, started, git), names in groups.items():
         which = "" if len(groups) == 1 else f" ({', '.join(names)})"
-        parts.append(f"`{cmd or 'ltlplan bench'}`{which}, run {started or '?'} at commit {git or '?'}")
+        parts.append(f"`{current_command(cmd)}`{which}, run {started or '?'} at commit {git or '?'}")
     return "_Generated from the results of " + "; ".join(parts) + "._"
 
 
@@ -183,7 +185,7 @@ def render_setup(results: dict) -> str:
         f"{m.get('memory', '?')} RAM; {m.get('platform', '?')}",
         "* versions: Python " + str(m.get("python", "?")) + ", " + ", ".join(f"{k} {v[k] or 'not installed'}" for k in v)
         + f", ltlplan {m.get('ltlplan', '?')}",
-        f"* command: `{meta.get('command') or 'ltlplan bench'}`; git {meta.get('git') or '?'}; started {meta.get('started', '?')}; "
+        f"* command: `{current_command(meta.get('command'))}`; git {meta.get('git') or '?'}; started {meta.get('started', '?')}; "
         f"took {fmt_s(meta.get('duration_s'))} s ("
         + ", ".join(f"{k} {fmt_s(s)} s" for k, s in meta.get("section_durations_s", {}).items()) + ")",
     ]
@@ -204,7 +206,7 @@ def render_setup(results: dict) -> str:
     prov = meta.get("provenance") or {}
     if len({(v.get("command"), v.get("started")) for v in prov.values()}) > 1:
         lines.append("* the sections come from different runs: " + "; ".join(
-            f"{k}: `{v.get('command')}`, {v.get('started')}, git {v.get('git')}" for k, v in prov.items()))
+            f"{k}: `{current_command(v.get('command'))}`, {v.get('started')}, git {v.get('git')}" for k, v in prov.items()))
     return "\n".join(lines)
 
 
@@ -567,10 +569,8 @@ def render_targets(results: dict) -> str:
 
 
 def render_sampling(results: dict) -> str:
-    """The "Sampling rate" block (:func:`ltlplan.bench.sampling.render_sampling`)."""
-    from ltlplan.bench.sampling import render_sampling as render
-
-    return render(results)
+    """The "Sampling rate" block (:func:`benchmarks.sampling.render_sampling`)."""
+    return sampling.render_sampling(results)
 
 
 RENDERERS = {
