@@ -24,6 +24,7 @@ from shapely.geometry import Point, Polygon, box
 from ltlplan.abstraction import abstract, cells_to_json, locate
 from ltlplan.abstraction.decompose2d import free_faces
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
+from benchmarks.abstraction import reflex_vertices
 from benchmarks.scenarios import maze, random_polygons
 from ltlplan.world import World
 
@@ -345,19 +346,6 @@ def test_touching_and_overlapping_obstacles_and_a_hole_touching_the_shell():
     check_cells(world, d, free, G)
 
 
-def reflex_count(face: Polygon) -> int:
-    """Reflex vertices of a polygon with holes (interior angle > π), shapely only."""
-    face = shapely.geometry.polygon.orient(face, 1.0)  # shell counter-clockwise, holes clockwise
-    r = 0
-    for ring in [face.exterior, *face.interiors]:
-        P = np.asarray(ring.coords)[:-1]
-        u = P - np.roll(P, 1, axis=0)
-        v = np.roll(P, -1, axis=0) - P
-        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        r += int(np.sum(cross < -1e-12 * np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)))
-    return r
-
-
 def check_coarse(world, G) -> None:
     """Per face with r reflex vertices and h holes, Hertel–Mehlhorn keeps at most 2r diagonals:
     at most 2r - h + 1 pieces (each kept diagonal is essential at a reflex end, each reflex
@@ -366,7 +354,7 @@ def check_coarse(world, G) -> None:
     cells = G.cells
     for f in faces:
         inside = sum(1 for c in cells if f.polygon.covers(Point(c.center)))
-        r, h = reflex_count(f.polygon), len(f.polygon.interiors)
+        r, h = reflex_vertices(f.polygon), len(f.polygon.interiors)
         assert inside <= 2 * r - h + 1, (inside, r, h)
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 import ltlplan
+from tests.support.imports import cycles, import_graph
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Top-level packages of the checkout that the library must not import.
@@ -71,62 +72,6 @@ def test_the_import_scan_sees_every_kind_of_import(tmp_path):
     assert names == ["os", "benchmarks.suite", "tests.support", "benchmarks", "tests."]
     # and the benchmarks do import the library and themselves, which the scan reports
     assert any(name.startswith("benchmarks.") for _, name in imported_names(ROOT / "benchmarks" / "__main__.py"))
-
-
-def module_name(path: Path) -> str:
-    """The dotted module name of a file under the repository root (a package is its ``__init__``)."""
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
-
-
-def import_graph(*packages: str) -> dict[str, set[str]]:
-    """Module -> the modules of ``packages`` it imports (``from pkg import mod`` counts as importing ``pkg.mod``)."""
-    files = {module_name(f): f for pkg in packages for f in sorted((ROOT / pkg).rglob("*.py"))}
-    graph = {}
-    for name, path in files.items():
-        targets = set()
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                heads = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-            elif isinstance(node, ast.Import):
-                heads = [a.name for a in node.names]
-            else:
-                continue
-            targets |= {h for h in heads if h in files and h != name}
-        graph[name] = targets
-    return graph
-
-
-def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """The strongly connected components with more than one module (Tarjan), each sorted."""
-    index, low, stack, on, out = {}, {}, [], set(), []
-
-    def visit(v):
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on.add(v)
-        for w in sorted(graph[v]):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            comp = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.append(w)
-                if w == v:
-                    break
-            if len(comp) > 1:
-                out.append(sorted(comp))
-
-    for v in sorted(graph):
-        if v not in index:
-            visit(v)
-    return out
 
 
 def test_the_checkout_packages_have_no_import_cycles():

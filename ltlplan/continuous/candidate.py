@@ -136,18 +136,24 @@ def tight_steps(problem: ContinuousProblem, K: int, loop: int | None) -> np.ndar
     return steps
 
 
+def cell_ids(problem: ContinuousProblem, seq, *, who: str, item: str, empty: str) -> tuple[int, ...]:
+    """``seq`` as a non-empty tuple of cell ids of ``problem``, or a ValueError in ``who``'s words (``item`` i names cell c)."""
+    try:
+        ids = tuple(int(c) for c in seq)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{who}: {item}s must be cell ids, got {seq!r}") from exc
+    if not ids:
+        raise ValueError(f"{who}: {empty}")
+    N = problem.num_cells
+    for t, c in enumerate(ids):
+        if not 0 <= c < N:
+            raise ValueError(f"{who}: {item} {t} names cell {c}, but the cells are 0..{N - 1}")
+    return ids
+
+
 def validate_candidate(problem: ContinuousProblem, cells, loop) -> tuple[tuple[int, ...], int | None]:
     """The candidate as ``(cells, loop)``, or an error naming what is wrong with it."""
-    try:
-        cells = tuple(int(c) for c in cells)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"candidate: cells must be integers, got {cells!r}") from exc
-    if not cells:
-        raise ValueError("candidate: at least one cell (step 0) is needed")
-    N = problem.num_cells
-    for t, c in enumerate(cells):
-        if not 0 <= c < N:
-            raise ValueError(f"candidate: step {t} names cell {c}, but the cells are 0..{N - 1}")
+    cells = cell_ids(problem, cells, who="candidate", item="step", empty="at least one cell (step 0) is needed")
     for t in range(len(cells) - 1):
         i, j = cells[t], cells[t + 1]
         if i != j and (min(i, j), max(i, j)) not in problem.transitions:

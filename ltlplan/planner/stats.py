@@ -117,36 +117,24 @@ QUALITY_KEYS = frozenset({
 })
 
 
-@dataclass
 class Tally:
-    """The planner's running counts (mutable by design; frozen into :class:`PlanStats` at the answer)."""
+    """The planner's running counts (mutable by design; frozen into :class:`PlanStats` at the answer).
 
-    started: float = field(default_factory=time.perf_counter)
-    mode: str | None = None
-    end: str | None = None
-    cells: int | None = None
-    edges: int | None = None
-    iterations: int = 0
-    sat_calls: int = 0
-    lp_calls: int = 0
-    clauses_learned: int = 0
-    closure_lemmas_shifted: int = 0
-    verification_failures: int = 0
-    verification_messages: list[str] = field(default_factory=list)
-    lower_bound: int = 0
-    first_horizon: int | None = None
-    time_first_plan_s: float | None = None
-    timing_visits: int | None = None
-    stopped_in: str | None = None
-    unsat_reason: str | None = None
-    unsat_lemmas: list[str] = field(default_factory=list)
-    time_abstraction_s: float = 0.0
-    time_automaton_s: float = 0.0
-    time_sat_s: float = 0.0
-    time_lp_s: float = 0.0
-    time_verify_s: float = 0.0
-    time_timing_s: float | None = None
-    quality: dict[str, Any] = field(default_factory=dict)
+    It has every field of :class:`PlanStats` except ``lp`` (the LP layer's
+    session counts them) and ``time_total_s`` (read off the clock), starting
+    at the same defaults, with lists and a dict where PlanStats has tuples and
+    mappings, plus ``started`` (a ``time.perf_counter()`` instant).
+    """
+
+    _FIELDS = tuple(f for f in dataclasses.fields(PlanStats) if f.name not in ("lp", "time_total_s"))
+
+    def __init__(self) -> None:
+        self.started = time.perf_counter()
+        for f in self._FIELDS:
+            if f.default_factory is not dataclasses.MISSING:
+                setattr(self, f.name, dict(f.default_factory()))
+            else:
+                setattr(self, f.name, list(f.default) if isinstance(f.default, tuple) else f.default)
 
     def elapsed(self) -> float:
         """Seconds since the run started."""
@@ -159,5 +147,4 @@ class Tally:
 
     def freeze(self, lp: Mapping[str, int] | None = None) -> PlanStats:
         """The :class:`PlanStats` of the run so far, with the LP layer's counts ``lp``."""
-        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(PlanStats) if f.name not in ("lp", "time_total_s")}
-        return PlanStats(**values, lp=lp or {}, time_total_s=self.elapsed())
+        return PlanStats(**{f.name: getattr(self, f.name) for f in self._FIELDS}, lp=lp or {}, time_total_s=self.elapsed())

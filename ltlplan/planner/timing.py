@@ -72,6 +72,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpResult, LpSession, TimeLimitReached, check
+from ltlplan.continuous.candidate import cell_ids
 from ltlplan.continuous.explain import earliest_infeasible_prefix, prefix_system
 from ltlplan.continuous.lp import CandidateSolver
 from ltlplan.continuous.session import session_for
@@ -174,16 +175,7 @@ def collapse(cells: Sequence[int], loop: int | None = None) -> tuple[tuple[int, 
 
 
 def _validate(problem: ContinuousProblem, visits, loop_visit, fixed) -> tuple[tuple[int, ...], int | None, dict[int, int]]:
-    try:
-        visits = tuple(int(v) for v in visits)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"timing: visits must be cell ids, got {visits!r}") from exc
-    if not visits:
-        raise ValueError("timing: at least one visit is needed")
-    N = problem.num_cells
-    for i, v in enumerate(visits):
-        if not 0 <= v < N:
-            raise ValueError(f"timing: visit {i} names cell {v}, but the cells are 0..{N - 1}")
+    visits = cell_ids(problem, visits, who="timing", item="visit", empty="at least one visit is needed")
     for i in range(len(visits) - 1):
         a, b = visits[i], visits[i + 1]
         if a == b:
