@@ -1,135 +1,319 @@
 """LTL formula objects: immutable, hashable, structurally equal.
 
-A formula is a tree of the node classes below.  Nodes are frozen dataclasses
-compared by structure, so ``parse("a U b") == Until(Atom("a"), Atom("b"))``
-and formulas can be dictionary keys and set members.  ``str(f)`` prints Spot
-syntax that parses back to an equal formula (see :mod:`ltlplan.spec.printer`).
+A formula is a tree of the node classes below, one explicit class per
+operator (in the style of pylogics).  Nodes are frozen dataclasses with
+required, typed fields, compared by structure, so
+``parse("a U b") == Until(Atom("a"), Atom("b"))`` and formulas can be
+dictionary keys and set members.  ``str(f)`` prints Spot syntax that parses
+back to an equal formula (see :mod:`ltlplan.spec.printer`).
 
 Binary operators are binary nodes (``a & b & c`` is ``And(And(a, b), c)``,
 ``a U b U c`` is ``Until(a, Until(b, c))``): the tree is exactly what was
 written, which keeps ``parse(str(f)) == f`` exact.
+
+Semantics (on an infinite word w = w_0 w_1 …, position i; ``w, i ⊨ φ``)::
+
+    w, i ⊨ a        iff  a ∈ w_i
+    w, i ⊨ X φ      iff  w, i+1 ⊨ φ
+    w, i ⊨ φ U ψ    iff  ∃ j ≥ i: w, j ⊨ ψ and ∀ i ≤ k < j: w, k ⊨ φ
+    w, i ⊨ φ R ψ    iff  ∀ j ≥ i: w, j ⊨ ψ or ∃ i ≤ k < j: w, k ⊨ φ
+    F φ = 1 U φ     G φ = 0 R φ     φ W ψ = (φ U ψ) | G φ     φ M ψ = ψ U (φ & ψ)
+
+Construction checks the field types (a ``TypeError`` for a missing field, a
+non-formula operand, a non-str atom name or a non-bool constant): the check
+is one ``isinstance`` per field, negligible next to parsing (about 50 µs a
+token).  Every node computes its hash once, at construction, from its class
+name and its fields (whose hashes are already computed), because the encoders
+hash formulas a lot; the hash is not pickled (a pickle rebuilds the node
+through its constructor, so the hash is that of the process that loads it).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import ClassVar
 
+from ltlplan.spec.printer import to_string
 
-@dataclass(frozen=True, slots=True)
+
 class Formula:
-    """Base class of all formula nodes."""
+    """Base class of all formula nodes (abstract: build one of the concrete classes below).
 
-    _hash: int = field(init=False, repr=False, compare=False, default=0)
+    Subclasses are frozen dataclasses declared with ``eq=False``: equality and
+    hashing are defined here and on :class:`Unary`, :class:`Binary`,
+    :class:`Atom` and :class:`Constant`, once, on the cached hash.
+    """
 
-    def children(self) -> tuple["Formula", ...]:
+    __slots__ = ("_hash",)
+    _hash: int
+    #: Printing precedence (see :mod:`ltlplan.spec.printer`): 7 for atoms and constants.
+    level: ClassVar[int] = 7
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        # Concrete classes are dataclasses with their own __init__; only a bare Formula() lands here.
+        raise TypeError(f"{type(self).__name__} is abstract: build one of its operator classes")
+
+    def children(self) -> tuple[Formula, ...]:
         """The direct subformulas, left to right."""
         return ()
 
     def __str__(self) -> str:
-        from ltlplan.spec.printer import to_string
-
         return to_string(self)
 
-    def __hash__(self) -> int:  # cached: formulas are hashed a lot by the encoders
-        h = self._hash
-        if not h:
-            h = hash((type(self).__name__,) + self._key()) or 1
-            object.__setattr__(self, "_hash", h)
-        return h
+    def __hash__(self) -> int:
+        return self._hash
 
-    def _key(self) -> tuple:
-        raise NotImplementedError
+    def __reduce__(self):
+        # Rebuild through the constructor: validates, and recomputes the hash in
+        # the loading process (str hashes differ between processes).
+        return type(self), self._fields()
+
+    def _fields(self) -> tuple:
+        raise NotImplementedError  # pragma: no cover - every concrete class defines it
+
+    def _set_hash(self) -> None:
+        object.__setattr__(self, "_hash", hash((type(self).__name__, *self._fields())))
 
 
-@dataclass(frozen=True, slots=True, eq=True)
+def _require(owner: Formula, field: str, value: object, kind: type) -> None:
+    if not isinstance(value, kind):
+        raise TypeError(f"{type(owner).__name__}.{field} must be a {kind.__name__}, got {value!r}")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class Constant(Formula):
-    """``true`` or ``false``."""
+    """``true`` or ``false`` (printed ``1`` and ``0``): holds at every position, or at none."""
 
-    value: bool = True
+    value: bool
 
-    def _key(self) -> tuple:
+    def __post_init__(self) -> None:
+        _require(self, "value", self.value, bool)
+        self._set_hash()
+
+    def _fields(self) -> tuple:
         return (self.value,)
 
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not Constant:
+            return NotImplemented
+        return self.value is other.value
+
+    # Defining __eq__ would otherwise set __hash__ to None.
     __hash__ = Formula.__hash__
 
 
-@dataclass(frozen=True, slots=True, eq=True)
+@dataclass(frozen=True, slots=True, eq=False)
 class Atom(Formula):
-    """An atomic proposition: the name of a labelled region."""
+    """An atomic proposition, the name of a labelled region: ``w, i ⊨ a`` iff ``a ∈ w_i``.
 
-    name: str = ""
+    The name is a non-empty str (the printer quotes it when Spot would not read
+    the bare word as this atom).
+    """
 
-    def _key(self) -> tuple:
+    name: str
+
+    def __post_init__(self) -> None:
+        _require(self, "name", self.name, str)
+        if not self.name:
+            raise ValueError("Atom.name must not be empty")
+        self._set_hash()
+
+    def _fields(self) -> tuple:
         return (self.name,)
 
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not Atom:
+            return NotImplemented
+        return self is other or self.name == other.name
+
+    # Defining __eq__ would otherwise set __hash__ to None.
     __hash__ = Formula.__hash__
 
 
-@dataclass(frozen=True, slots=True, eq=True)
+@dataclass(frozen=True, slots=True, eq=False)
 class Unary(Formula):
-    """A node with one operand."""
+    """A node with one operand (abstract base of ``! X F G``)."""
 
-    arg: Formula = None  # type: ignore[assignment]
-    symbol: ClassVar[str] = "?"
+    arg: Formula
+    #: The operator's Spot spelling.
+    symbol: ClassVar[str]
+    level: ClassVar[int] = 6
+
+    def __post_init__(self) -> None:
+        if type(self) is Unary:
+            raise TypeError("Unary is abstract: build Not, Next, Eventually or Always")
+        _require(self, "arg", self.arg, Formula)
+        self._set_hash()
 
     def children(self) -> tuple[Formula, ...]:
         return (self.arg,)
 
-    def _key(self) -> tuple:
+    def _fields(self) -> tuple:
         return (self.arg,)
 
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self is other or (self._hash == other._hash and self.arg == other.arg)
+
+    # Defining __eq__ would otherwise set __hash__ to None.
     __hash__ = Formula.__hash__
 
 
-@dataclass(frozen=True, slots=True, eq=True)
+@dataclass(frozen=True, slots=True, eq=False)
 class Binary(Formula):
-    """A node with two operands."""
+    """A node with two operands (abstract base of ``& | xor -> <-> U R W M``)."""
 
-    left: Formula = None  # type: ignore[assignment]
-    right: Formula = None  # type: ignore[assignment]
-    symbol: ClassVar[str] = "?"
+    left: Formula
+    right: Formula
+    #: The operator's Spot spelling.
+    symbol: ClassVar[str]
+    #: Printing precedence 1 (loosest) to 5, and associativity (see :mod:`ltlplan.spec.printer`).
+    level: ClassVar[int]
+    right_associative: ClassVar[bool]
+
+    def __post_init__(self) -> None:
+        if type(self) is Binary:
+            raise TypeError("Binary is abstract: build one of And, Or, Xor, Implies, Equiv, Until, Release, "
+                            "WeakUntil, StrongRelease")
+        _require(self, "left", self.left, Formula)
+        _require(self, "right", self.right, Formula)
+        self._set_hash()
 
     def children(self) -> tuple[Formula, ...]:
         return (self.left, self.right)
 
-    def _key(self) -> tuple:
+    def _fields(self) -> tuple:
         return (self.left, self.right)
 
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self is other or (
+            self._hash == other._hash and self.left == other.left and self.right == other.right
+        )
+
+    # Defining __eq__ would otherwise set __hash__ to None.
     __hash__ = Formula.__hash__
 
 
-def _operator(base: type, name: str, symbol: str, doc: str) -> type:
-    """A concrete operator class: ``base`` (Unary or Binary) with its Spot symbol."""
-    cls = dataclass(frozen=True, slots=True, eq=True)(
-        type(name, (base,), {"symbol": symbol, "__doc__": doc, "__hash__": Formula.__hash__})
-    )
-    cls.__module__ = __name__
-    return cls
+# -- unary operators -----------------------------------------------------------
 
 
-def _unary(name: str, symbol: str, doc: str) -> type[Unary]:
-    return _operator(Unary, name, symbol, doc)
+@dataclass(frozen=True, slots=True, eq=False)
+class Not(Unary):
+    """Negation ``!a``: ``w, i ⊨ !a`` iff not ``w, i ⊨ a``."""
+
+    symbol: ClassVar[str] = "!"
 
 
-def _binary(name: str, symbol: str, doc: str) -> type[Binary]:
-    return _operator(Binary, name, symbol, doc)
+@dataclass(frozen=True, slots=True, eq=False)
+class Next(Unary):
+    """Next ``X a``: a holds at the next position, ``w, i+1 ⊨ a``."""
+
+    symbol: ClassVar[str] = "X"
 
 
-Not = _unary("Not", "!", "Negation ``!a``.")
-Next = _unary("Next", "X", "Next ``X a``: a holds at the next position.")
-Eventually = _unary("Eventually", "F", "Eventually ``F a``: a holds now or later.")
-Always = _unary("Always", "G", "Always ``G a``: a holds now and forever.")
+@dataclass(frozen=True, slots=True, eq=False)
+class Eventually(Unary):
+    """Eventually ``F a`` = ``1 U a``: a holds now or at some later position."""
 
-And = _binary("And", "&", "Conjunction ``a & b``.")
-Or = _binary("Or", "|", "Disjunction ``a | b``.")
-Xor = _binary("Xor", "xor", "Exclusive or ``a xor b``.")
-Implies = _binary("Implies", "->", "Implication ``a -> b``.")
-Equiv = _binary("Equiv", "<->", "Equivalence ``a <-> b``.")
-Until = _binary("Until", "U", "Strong until ``a U b``: b eventually holds, a holds until then.")
-Release = _binary("Release", "R", "Release ``a R b``: b holds up to and including the first a, or forever.")
-WeakUntil = _binary("WeakUntil", "W", "Weak until ``a W b``: ``(a U b) | G a``.")
-StrongRelease = _binary("StrongRelease", "M", "Strong release ``a M b``: ``b U (a & b)``.")
+    symbol: ClassVar[str] = "F"
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Always(Unary):
+    """Always ``G a`` = ``0 R a``: a holds now and at every later position."""
+
+    symbol: ClassVar[str] = "G"
+
+
+# -- Boolean binary operators --------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class And(Binary):
+    """Conjunction ``a & b``: both hold at this position."""
+
+    symbol: ClassVar[str] = "&"
+    level: ClassVar[int] = 4
+    right_associative: ClassVar[bool] = False
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Or(Binary):
+    """Disjunction ``a | b``: at least one holds at this position."""
+
+    symbol: ClassVar[str] = "|"
+    level: ClassVar[int] = 2
+    right_associative: ClassVar[bool] = False
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Xor(Binary):
+    """Exclusive or ``a xor b`` = ``!(a <-> b)``: exactly one holds at this position."""
+
+    symbol: ClassVar[str] = "xor"
+    level: ClassVar[int] = 3
+    right_associative: ClassVar[bool] = False
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Implies(Binary):
+    """Implication ``a -> b`` = ``!a | b``."""
+
+    symbol: ClassVar[str] = "->"
+    level: ClassVar[int] = 1
+    right_associative: ClassVar[bool] = True
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Equiv(Binary):
+    """Equivalence ``a <-> b`` = ``(a & b) | (!a & !b)``: both hold or neither does."""
+
+    symbol: ClassVar[str] = "<->"
+    level: ClassVar[int] = 1
+    right_associative: ClassVar[bool] = True
+
+
+# -- temporal binary operators -------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Until(Binary):
+    """Strong until ``a U b``: b holds at some position j ≥ i, and a at every position from i before j."""
+
+    symbol: ClassVar[str] = "U"
+    level: ClassVar[int] = 5
+    right_associative: ClassVar[bool] = True
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Release(Binary):
+    """Release ``a R b`` = ``!(!a U !b)``: b holds up to and including the first position where a holds, or forever."""
+
+    symbol: ClassVar[str] = "R"
+    level: ClassVar[int] = 5
+    right_associative: ClassVar[bool] = True
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class WeakUntil(Binary):
+    """Weak until ``a W b`` = ``(a U b) | G a``: like ``U`` without the obligation that b ever holds."""
+
+    symbol: ClassVar[str] = "W"
+    level: ClassVar[int] = 5
+    right_associative: ClassVar[bool] = True
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class StrongRelease(Binary):
+    """Strong release ``a M b`` = ``b U (a & b)``: like ``R`` with the obligation that a holds some time."""
+
+    symbol: ClassVar[str] = "M"
+    level: ClassVar[int] = 5
+    right_associative: ClassVar[bool] = True
+
 
 TRUE = Constant(True)
 FALSE = Constant(False)

@@ -7,7 +7,8 @@ is followed by a space (``G F a``, ``X !a``), ``!`` is not (``!a``); an atom is
 printed bare when Spot's lexing reads the bare word as exactly that atom,
 otherwise double-quoted with ``"`` and ``\\`` escaped.
 
-Parentheses follow the precedence levels of the grammar (``grammar/ltl.lark``)::
+Parentheses follow the precedence levels of the grammar (``grammar/ltl.lark``),
+which each node class declares as its ``level``::
 
     level 1  ->  <->      right-associative
     level 2  |            left-associative
@@ -24,49 +25,17 @@ the side the parent's associativity does not absorb (``a & (b & c)``,
 
 from __future__ import annotations
 
-from ltlplan.spec.formula import (
-    Always,
-    And,
-    Atom,
-    Binary,
-    Constant,
-    Equiv,
-    Eventually,
-    Formula,
-    Implies,
-    Next,
-    Not,
-    Or,
-    Release,
-    StrongRelease,
-    Unary,
-    Until,
-    WeakUntil,
-    Xor,
-)
+from ltlplan.errors import SpecError
 from ltlplan.spec.lexer import ATOM_RE
+from ltlplan.spec.tree import Node, depth, size
+
+# The node classes (ltlplan.spec.formula) print through this module, so it does
+# not import them: it reads what each class declares, ``level`` (1-5 binary, 6
+# unary, 7 leaf), ``symbol``, ``right_associative`` and ``children()``, and an
+# atom's ``name`` or a constant's ``value``.
 
 _KEYWORDS = frozenset({"U", "R", "V", "W", "M", "xor"})
-
-#: (level, right-associative) of each binary node class.
-_BINARY_LEVEL: dict[type, tuple[int, bool]] = {
-    Implies: (1, True),
-    Equiv: (1, True),
-    Or: (2, False),
-    Xor: (3, False),
-    And: (4, False),
-    Until: (5, True),
-    Release: (5, True),
-    WeakUntil: (5, True),
-    StrongRelease: (5, True),
-}
 _UNARY_LEVEL = 6
-_LEAF_LEVEL = 7
-_SYMBOL: dict[type, str] = {
-    Not: "!", Next: "X", Eventually: "F", Always: "G",
-    And: "&", Or: "|", Xor: "xor", Implies: "->", Equiv: "<->",
-    Until: "U", Release: "R", WeakUntil: "W", StrongRelease: "M",
-}
 
 
 def is_bare_atom(name: str) -> bool:
@@ -93,21 +62,13 @@ def _atom(name: str) -> str:
     return name if is_bare_atom(name) else quote_atom(name)
 
 
-def _level(f: Formula) -> int:
-    if isinstance(f, Binary):
-        return _BINARY_LEVEL[type(f)][0]
-    if isinstance(f, Unary):
-        return _UNARY_LEVEL
-    return _LEAF_LEVEL
-
-
 #: The largest formula (tree nodes) printed; :func:`ltlplan.spec.parser.parse` accepts no larger one.
 MAX_PRINT_SIZE = 100_000
 #: The deepest formula printed (the printer recurses; parse accepts 128 levels, NNF may double that).
 MAX_PRINT_DEPTH = 512
 
 
-def to_string(f: Formula) -> str:
+def to_string(f: Node) -> str:
     """Spot syntax for ``f`` that parses back to a formula equal to ``f``.
 
     A formula built in Python can share subformulas and stand for a tree far
@@ -115,9 +76,8 @@ def to_string(f: Formula) -> str:
     nodes or :data:`MAX_PRINT_DEPTH` levels raises :class:`~ltlplan.errors.SpecError`
     instead of printing for ever (its text could not be parsed back anyway).
     """
-    from ltlplan.errors import SpecError
-    from ltlplan.spec.transform import depth, size
-
+    if not (hasattr(f, "level") and callable(getattr(f, "children", None))):
+        raise TypeError(f"not a formula node: {f!r}")
     n = size(f)
     if n > MAX_PRINT_SIZE:
         raise SpecError(f"the formula has {n} nodes written out, more than the {MAX_PRINT_SIZE} that can be printed")
@@ -127,27 +87,27 @@ def to_string(f: Formula) -> str:
     return _to_string(f)
 
 
-def _to_string(f: Formula) -> str:
-    if isinstance(f, Constant):
-        return "1" if f.value else "0"
-    if isinstance(f, Atom):
-        return _atom(f.name)
-    if isinstance(f, Unary):
-        arg = _to_string(f.arg)
-        if _level(f.arg) < _UNARY_LEVEL:
+def _to_string(f: Node) -> str:
+    kids = f.children()
+    if len(kids) == 1:
+        arg = _to_string(kids[0])
+        if kids[0].level < _UNARY_LEVEL:
             arg = f"({arg})"
-        symbol = _SYMBOL[type(f)]
+        symbol = f.symbol
         return f"{symbol}{arg}" if symbol == "!" or arg.startswith("(") else f"{symbol} {arg}"
-    if isinstance(f, Binary):
-        level, right_assoc = _BINARY_LEVEL[type(f)]
-        left, right = _to_string(f.left), _to_string(f.right)
-        left_level, right_level = _level(f.left), _level(f.right)
+    if len(kids) == 2:
+        level, right_assoc = f.level, f.right_associative
+        left, right = _to_string(kids[0]), _to_string(kids[1])
+        left_level, right_level = kids[0].level, kids[1].level
         if left_level < level or (left_level == level and right_assoc):
             left = f"({left})"
         if right_level < level or (right_level == level and not right_assoc):
             right = f"({right})"
-        return f"{left} {_SYMBOL[type(f)]} {right}"
-    raise TypeError(f"not a formula node: {f!r}")
+        return f"{left} {f.symbol} {right}"
+    name = getattr(f, "name", None)
+    if name is not None:
+        return _atom(name)
+    return "1" if f.value else "0"
 
 
 __all__ = ["to_string", "is_bare_atom", "quote_atom", "MAX_PRINT_SIZE", "MAX_PRINT_DEPTH"]

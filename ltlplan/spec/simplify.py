@@ -66,6 +66,8 @@ def simplify(f: Formula) -> Formula:
     return _simplify(f)
 
 
+# Bounded memo keyed on immutable formulas (equal formulas simplify alike): shared
+# subtrees (let-definitions, NNF) are simplified once.
 @lru_cache(maxsize=65536)
 def _simplify(f: Formula) -> Formula:
     if isinstance(f, Unary):

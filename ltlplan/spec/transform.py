@@ -28,50 +28,12 @@ from ltlplan.spec.formula import (
     WeakUntil,
     Xor,
 )
+from ltlplan.spec.tree import depth, distinct_nodes, size
 
 
 def atoms(f: Formula) -> frozenset[str]:
     """The names of the atomic propositions occurring in ``f``."""
-    return frozenset(g.name for g in _distinct_nodes(f) if isinstance(g, Atom))
-
-
-def size(f: Formula) -> int:
-    """The number of nodes of the formula tree (atoms and constants count 1)."""
-    return _bottom_up(f, lambda g, sizes: 1 + sum(sizes))
-
-
-def depth(f: Formula) -> int:
-    """The height of the formula tree (an atom or a constant has depth 1)."""
-    return _bottom_up(f, lambda g, depths: 1 + max(depths, default=0))
-
-
-def _distinct_nodes(f: Formula) -> list[Formula]:
-    """Each distinct node object of ``f`` once, children before parents.
-
-    Iterative and linear in the number of distinct objects, so the functions
-    built on it are fast at any depth and on shared subtrees (let-definitions
-    and NNF share subtrees, whose tree can be exponentially larger).
-    """
-    order: list[Formula] = []
-    seen: set[int] = set()
-    stack: list[tuple[Formula, bool]] = [(f, False)]
-    while stack:
-        g, expanded = stack.pop()
-        if expanded:
-            order.append(g)
-        elif id(g) not in seen:
-            seen.add(id(g))
-            stack.append((g, True))
-            stack.extend((c, False) for c in g.children())
-    return order
-
-
-def _bottom_up(f: Formula, combine) -> int:
-    """Fold ``combine(node, values of its children)`` over the tree, each object once."""
-    value: dict[int, int] = {}
-    for g in _distinct_nodes(f):
-        value[id(g)] = combine(g, [value[id(c)] for c in g.children()])
-    return value[id(f)]
+    return frozenset(g.name for g in distinct_nodes(f) if isinstance(g, Atom))
 
 
 def substitute(f: Formula, mapping: Mapping[str, Formula]) -> Formula:
@@ -122,6 +84,8 @@ def nnf(f: Formula) -> Formula:
     return _nnf(f, False)
 
 
+# Bounded memo keyed on (formula, bool): both immutable, and equal formulas have equal NNFs.
+# It keeps <-> and xor chains linear in their distinct subformulas across calls.
 @lru_cache(maxsize=65536)
 def _nnf(f: Formula, negate: bool) -> Formula:
     """NNF of ``f`` if not ``negate``, else NNF of ``!f``."""
