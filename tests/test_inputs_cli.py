@@ -179,14 +179,41 @@ def test_the_summaries_in_main_are_the_subcommands_own():
 
 
 def test_the_explain_choices_are_the_planners():
-    from ltlplan.cli import run
+    from ltlplan.cli import inputs  # the choices run and batch offer
     from ltlplan.planner import search
 
-    assert run.EXPLAIN_METHODS == search.EXPLAIN_METHODS and run.DEFAULT_EXPLAIN == search.DEFAULT_EXPLAIN
-    assert run.MODES == search.MODES and run.DEFAULT_MODE == search.DEFAULT_MODE
+    assert inputs.EXPLAIN_METHODS == search.EXPLAIN_METHODS and inputs.DEFAULT_EXPLAIN == search.DEFAULT_EXPLAIN
+    assert inputs.MODES == search.MODES and inputs.DEFAULT_MODE == search.DEFAULT_MODE
     from ltlplan.continuous import objective
 
-    assert run.OBJECTIVES == objective.OBJECTIVES and run.DEFAULT_OBJECTIVE == objective.DEFAULT_OBJECTIVE
+    assert inputs.OBJECTIVES == objective.OBJECTIVES and inputs.DEFAULT_OBJECTIVE == objective.DEFAULT_OBJECTIVE
+
+
+def test_run_and_batch_take_the_same_planning_options():
+    parser, _ = build_parser()
+    shared = ["--max-horizon", "3", "--timeout", "2.5", "--explain", "core", "--samples-only", "--encoding", "bmc",
+              "--seed", "7"]
+    run_args = parser.parse_args(["run", SPEC, "--world", WORLD, *shared])
+    batch_args = parser.parse_args(["batch", SPEC, "--world", WORLD, *shared])
+    names = ("max_horizon", "timeout", "explain", "samples_only", "encoding", "seed")
+    expected = (3, 2.5, "core", True, "bmc", 7)
+    assert tuple(getattr(run_args, n) for n in names) == expected
+    assert tuple(getattr(batch_args, n) for n in names) == expected
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", SPEC, "--world", WORLD, "--timeout", "0"], "argument --timeout: must be > 0, got 0"),
+    (["run", SPEC, "--world", WORLD, "--timeout", "nan"], "argument --timeout: must be > 0, got nan"),
+    (["run", SPEC, "--world", WORLD, "--timeout", "soon"], "argument --timeout: invalid positive_float value: 'soon'"),
+    (["run", SPEC, "--world", WORLD, "--max-horizon", "-1"], "argument --max-horizon: must be >= 0, got -1"),
+    (["batch", SPEC, "--world", WORLD, "-j", "0"], "argument --jobs/-j: must be >= 1, got 0"),
+    (["batch", SPEC, "--world", WORLD, "-j", "two"], "argument --jobs/-j: invalid positive_int value: 'two'"),
+])
+def test_number_options_are_checked_with_the_option_named(argv, message, capsys):
+    parser, _ = build_parser()
+    with pytest.raises(SystemExit) as stop:
+        parser.parse_args(argv)
+    assert stop.value.code == 2 and message in capsys.readouterr().err
 
 
 def test_the_time_limit_counts_the_time_spent_before_planning(capsys, monkeypatch):

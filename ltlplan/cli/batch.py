@@ -11,12 +11,10 @@ import os
 import sys
 import time
 
-from ltlplan.cli.inputs import non_negative_int, positive_float, positive_int
+from ltlplan.cli.inputs import add_planning_options, positive_int
 
 
 def register(sub) -> argparse.ArgumentParser:
-    from ltlplan.planner import DEFAULT_EXPLAIN, EXPLAIN_METHODS
-
     p = sub.add_parser(
         "batch",
         help="plan every (spec, world) pair in parallel; results as JSON lines, resumable",
@@ -32,12 +30,7 @@ def register(sub) -> argparse.ArgumentParser:
     p.add_argument("--jobs", "-j", type=positive_int, metavar="N", help="pairs planned at once (default: the number of CPUs)")
     p.add_argument("--out", metavar="JSONL", help="append one JSON line per pair here; pairs already in it are skipped")
     p.add_argument("--plans-dir", metavar="DIR", help="write each pair's plan file into DIR as <spec>--<world>.json")
-    p.add_argument("--timeout", type=positive_float, default=60.0, metavar="S", help="time limit per pair in seconds (default 60)")
-    p.add_argument("--max-horizon", type=non_negative_int, metavar="N", help="largest bound K to try per pair")
-    p.add_argument("--explain", choices=EXPLAIN_METHODS, default=DEFAULT_EXPLAIN, help=f"counterexample clauses (default {DEFAULT_EXPLAIN})")
-    p.add_argument("--samples-only", action="store_true", help="constrain samples only (the seed's semantics)")
-    p.add_argument("--encoding", choices=("auto", "bmc", "reach"), default="auto", help="DIS-PLAN encoding (default auto)")
-    p.add_argument("--seed", type=int, metavar="N", help="seed for the SAT solver's initial phases")
+    add_planning_options(p, per=" per pair")
     p.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
                    help="run the pairs as Ray tasks: on the cluster at ADDRESS, or a local Ray instance without one (needs the 'ray' extra)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

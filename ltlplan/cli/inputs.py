@@ -1,4 +1,13 @@
-"""Spec inputs of the CLI, in Spot's convention: ``-f FORMULA`` inline, ``-F FILE`` or a file argument."""
+"""The CLI's shared inputs: specs, the planner's options and the number types of argparse.
+
+* specs in Spot's convention: ``-f FORMULA`` inline, ``-F FILE`` or a file argument;
+* the planning options that ``run`` and ``batch`` share (:func:`add_planning_options`);
+* ``positive_int``, ``non_negative_int``, ``positive_float`` as argparse types.
+
+Parsing options imports only the standard library (start-up stays short):
+the planner's choices are repeated here as constants, and
+tests/test_inputs_cli.py checks that they equal the library's.
+"""
 
 from __future__ import annotations
 
@@ -45,25 +54,55 @@ def add_spec_options(parser: argparse.ArgumentParser) -> None:
                         help="an LTL spec file (Spot's -F); a file may also be given as an argument")
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: an integer >= 1."""
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
+#: The counterexample methods and the default (the planner's EXPLAIN_METHODS and
+#: DEFAULT_EXPLAIN, repeated so that parsing options does not import the planner).
+EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
+DEFAULT_EXPLAIN = "dilate"
+#: Likewise the planner's MODES / DEFAULT_MODE and the objectives (ltlplan.continuous.objective).
+MODES = ("first", "shortest")
+DEFAULT_MODE = "first"
+OBJECTIVES = ("none", "effort", "energy", "clearance")
+DEFAULT_OBJECTIVE = "effort"
+#: DIS-PLAN's encodings.
+ENCODINGS = ("auto", "bmc", "reach")
 
 
-def non_negative_int(text: str) -> int:
-    """An argparse type: an integer >= 0."""
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+def _bounded(name: str, convert, low, *, strict: bool):
+    """An argparse type ``name``: ``convert(text)``, which must be > ``low`` (``strict``) or >= ``low``."""
+    relation = ">" if strict else ">="
+
+    def check(text: str):
+        value = convert(text)
+        if not (value > low if strict else value >= low):  # `not >` also rejects a float nan
+            raise argparse.ArgumentTypeError(f"must be {relation} {low}, got {text}")
+        return value
+
+    check.__name__ = name  # argparse names the type in its "invalid <name> value" message
+    check.__doc__ = f"An argparse type: {'an integer' if convert is int else 'a number'} {relation} {low}."
+    return check
 
 
-def positive_float(text: str) -> float:
-    """An argparse type: a number > 0."""
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
+positive_int = _bounded("positive_int", int, 1, strict=False)
+non_negative_int = _bounded("non_negative_int", int, 0, strict=False)
+positive_float = _bounded("positive_float", float, 0, strict=True)
+
+
+def add_planning_options(parser: argparse.ArgumentParser, *, per: str = "") -> None:
+    """The planner's options shared by ``run`` and ``batch``: bound, time limit, explanation, semantics, SAT seed.
+
+    ``per`` ends the help of the two limits (``" per pair"`` for ``batch``).
+    """
+    parser.add_argument("--max-horizon", type=non_negative_int, metavar="N",
+                        help=f"largest bound K to try{per} (default: no limit but --timeout)")
+    parser.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
+                        help=f"time limit{per} in seconds{'' if per else ', wall clock from the start of the command'} "
+                             "(default 60)")
+    parser.add_argument("--explain", choices=EXPLAIN_METHODS, default=DEFAULT_EXPLAIN,
+                        help=f"counterexample clauses (default {DEFAULT_EXPLAIN})")
+    parser.add_argument("--samples-only", action="store_true",
+                        help="constrain samples only (the seed's semantics); default: the path between samples "
+                             "(segments or arcs) is collision-free too")
+    parser.add_argument("--encoding", choices=ENCODINGS, default="auto",
+                        help="DIS-PLAN encoding (default auto: the direct reach-avoid encoding when the spec is "
+                             "reach-avoid)")
+    parser.add_argument("--seed", type=int, metavar="N", help="seed for the SAT solver's initial phases")

@@ -7,20 +7,18 @@ import json
 import sys
 import time
 
-from ltlplan.cli.inputs import SpecInput, add_spec_options, non_negative_int, positive_float
+from ltlplan.cli.inputs import (
+    DEFAULT_MODE,
+    DEFAULT_OBJECTIVE,
+    MODES,
+    OBJECTIVES,
+    SpecInput,
+    add_planning_options,
+    add_spec_options,
+)
 
 SAT, UNSAT = "sat", "unsat"
 EXIT = {SAT: 0, UNSAT: 3, "unknown": 4}
-#: The counterexample methods and the default (the planner's EXPLAIN_METHODS and
-#: DEFAULT_EXPLAIN, repeated so that parsing options does not import the planner;
-#: tests/test_inputs_cli.py checks that they agree).
-EXPLAIN_METHODS = ("trivial", "prefix", "core", "dilate")
-DEFAULT_EXPLAIN = "dilate"
-#: Likewise the planner's MODES / DEFAULT_MODE and the objectives (ltlplan.continuous.objective).
-MODES = ("first", "shortest")
-DEFAULT_MODE = "first"
-OBJECTIVES = ("none", "effort", "energy", "clearance")
-DEFAULT_OBJECTIVE = "effort"
 #: The smallest time limit handed to the planner once the start-up time is subtracted.
 MIN_PLANNING_TIME = 0.01
 
@@ -39,13 +37,7 @@ def register(sub) -> argparse.ArgumentParser:
     from ltlplan.cli.plot import add_output_flags
 
     add_output_flags(p)  # --animate GIF, --fps, --csv
-    p.add_argument("--max-horizon", type=non_negative_int, metavar="N", help="largest bound K to try (default: no limit but --timeout)")
-    p.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
-                   help="time limit in seconds, wall clock from the start of the command (default 60)")
-    p.add_argument("--explain", choices=EXPLAIN_METHODS, default=DEFAULT_EXPLAIN, help=f"counterexample clauses (default {DEFAULT_EXPLAIN})")
-    p.add_argument("--samples-only", action="store_true", help="constrain samples only (the seed's semantics); default: the path between samples (segments or arcs) is collision-free too")
-    p.add_argument("--encoding", choices=("auto", "bmc", "reach"), default="auto", help="DIS-PLAN encoding (default auto: the direct reach-avoid encoding when the spec is reach-avoid)")
-    p.add_argument("--seed", type=int, metavar="N", help="seed for the SAT solver's initial phases")
+    add_planning_options(p)
     p.add_argument("--mode", choices=MODES, default=DEFAULT_MODE,
                    help=f"first: the first verified plan, shortened within the time limit; shortest: the seed's search, "
                         f"the plan at the shortest bound that has one (default {DEFAULT_MODE})")
