@@ -14,6 +14,7 @@ from lark.exceptions import UnexpectedInput
 
 from ltlplan.errors import SpecError
 from ltlplan.spec.lexer import BINARY, OPERAND_END, OPERAND_START, UNARY, Source, SplitWord, split_words
+from ltlplan.spec.printer import quote_atom
 
 _OPERAND_NAMES = {"ATOM": "atom", "QATOM": "atom", "TRUE": "constant", "FALSE": "constant"}
 
@@ -121,8 +122,6 @@ def diagnose(src: Source, tokens: list[Token], err: UnexpectedInput) -> SpecErro
     near = {id(t) for t in tokens[max(0, i - 1) : i + 1]}
     for word in split_words(src, tokens):
         if any(id(t) in near for t in word.tokens):
-            from ltlplan.spec.printer import quote_atom
-
             message += (
                 f"; note: {word.text} reads as {word.reading} (a leading F, G or X is an operator "
                 f"unless a digit follows): if {word.text} is a region name, quote it: {quote_atom(word.text)}"

@@ -44,7 +44,7 @@ from ltlplan.spec.formula import (
     Xor,
 )
 from ltlplan.spec.lexer import Source, split_words, tokenize, unquote
-from ltlplan.spec.transform import depth, size, substitute
+from ltlplan.spec.transform import atoms, depth, size, substitute
 
 #: The deepest formula accepted.  Later stages (printer, nnf, the oracle, the
 #: encoders) walk formulas recursively, and NNF can double the depth of <-> and xor.
@@ -81,7 +81,7 @@ class _TokensOnly(Lexer):
         raise NotImplementedError
 
 
-@lru_cache(maxsize=1)
+@lru_cache(maxsize=1)  # the one parser, built on first use (building it reads the grammar: ~0.1 s)
 def _lark() -> Lark:
     return Lark(grammar_text(), parser="lalr", lexer=_TokensOnly, start="start")
 
@@ -345,8 +345,6 @@ def check_atoms(text: str, formula: Formula, regions, *, source: str | None = No
     atoms); ``world`` names the world in the message.  The caret points at the
     first use of the unknown name in the text.
     """
-    from ltlplan.spec.transform import atoms
-
     regions = set(regions)
     unknown = atoms(formula) - regions
     if not unknown:
