@@ -71,13 +71,12 @@ class Formula:
     def _fields(self) -> tuple:
         raise NotImplementedError  # pragma: no cover - every concrete class defines it
 
-    def _set_hash(self) -> None:
-        object.__setattr__(self, "_hash", hash((type(self).__name__, *self._fields())))
 
-
-def _require(owner: Formula, field: str, value: object, kind: type) -> None:
-    if not isinstance(value, kind):
-        raise TypeError(f"{type(owner).__name__}.{field} must be a {kind.__name__}, got {value!r}")
+# Each __post_init__ checks its fields and sets ``_hash = hash((class name, *fields))``
+# inline: they run once per node built, and the parser and NNF build many.
+def _wrong(owner: Formula, field: str, kind: type) -> TypeError:
+    value = getattr(owner, field)
+    return TypeError(f"{type(owner).__name__}.{field} must be a {kind.__name__}, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -87,8 +86,9 @@ class Constant(Formula):
     value: bool
 
     def __post_init__(self) -> None:
-        _require(self, "value", self.value, bool)
-        self._set_hash()
+        if not isinstance(self.value, bool):
+            raise _wrong(self, "value", bool)
+        object.__setattr__(self, "_hash", hash(("Constant", self.value)))
 
     def _fields(self) -> tuple:
         return (self.value,)
@@ -113,10 +113,11 @@ class Atom(Formula):
     name: str
 
     def __post_init__(self) -> None:
-        _require(self, "name", self.name, str)
+        if not isinstance(self.name, str):
+            raise _wrong(self, "name", str)
         if not self.name:
             raise ValueError("Atom.name must not be empty")
-        self._set_hash()
+        object.__setattr__(self, "_hash", hash(("Atom", self.name)))
 
     def _fields(self) -> tuple:
         return (self.name,)
@@ -142,8 +143,9 @@ class Unary(Formula):
     def __post_init__(self) -> None:
         if type(self) is Unary:
             raise TypeError("Unary is abstract: build Not, Next, Eventually or Always")
-        _require(self, "arg", self.arg, Formula)
-        self._set_hash()
+        if not isinstance(self.arg, Formula):
+            raise _wrong(self, "arg", Formula)
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.arg)))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.arg,)
@@ -176,9 +178,11 @@ class Binary(Formula):
         if type(self) is Binary:
             raise TypeError("Binary is abstract: build one of And, Or, Xor, Implies, Equiv, Until, Release, "
                             "WeakUntil, StrongRelease")
-        _require(self, "left", self.left, Formula)
-        _require(self, "right", self.right, Formula)
-        self._set_hash()
+        if not isinstance(self.left, Formula):
+            raise _wrong(self, "left", Formula)
+        if not isinstance(self.right, Formula):
+            raise _wrong(self, "right", Formula)
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.left, self.right)))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.left, self.right)
