@@ -72,8 +72,9 @@ class Formula:
         raise NotImplementedError  # pragma: no cover - every concrete class defines it
 
 
-# Each __post_init__ checks its fields and sets ``_hash = hash((class name, *fields))``
-# inline: they run once per node built, and the parser and NNF build many.
+# Each __post_init__ checks its fields and sets ``_hash`` = the hash of (class name,
+# *fields), reading a child's cached ``_hash`` directly, inline: they run once per node
+# built, and the parser and NNF build many.
 def _wrong(owner: Formula, field: str, kind: type) -> TypeError:
     value = getattr(owner, field)
     return TypeError(f"{type(owner).__name__}.{field} must be a {kind.__name__}, got {value!r}")
@@ -145,7 +146,7 @@ class Unary(Formula):
             raise TypeError("Unary is abstract: build Not, Next, Eventually or Always")
         if not isinstance(self.arg, Formula):
             raise _wrong(self, "arg", Formula)
-        object.__setattr__(self, "_hash", hash((type(self).__name__, self.arg)))
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.arg._hash)))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.arg,)
@@ -182,7 +183,7 @@ class Binary(Formula):
             raise _wrong(self, "left", Formula)
         if not isinstance(self.right, Formula):
             raise _wrong(self, "right", Formula)
-        object.__setattr__(self, "_hash", hash((type(self).__name__, self.left, self.right)))
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.left._hash, self.right._hash)))
 
     def children(self) -> tuple[Formula, ...]:
         return (self.left, self.right)
