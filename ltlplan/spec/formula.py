@@ -46,8 +46,6 @@ class Formula:
 
     __slots__ = ("_hash",)
     _hash: int
-    #: Printing precedence (see :mod:`ltlplan.spec.printer`): 7 for atoms and constants.
-    level: ClassVar[int] = 7
 
     def __init__(self, *args: object, **kwargs: object) -> None:
         # Concrete classes are dataclasses with their own __init__; only a bare Formula() lands here.
@@ -139,7 +137,6 @@ class Unary(Formula):
     arg: Formula
     #: The operator's Spot spelling.
     symbol: ClassVar[str]
-    level: ClassVar[int] = 6
 
     def __post_init__(self) -> None:
         if type(self) is Unary:
@@ -171,9 +168,6 @@ class Binary(Formula):
     right: Formula
     #: The operator's Spot spelling.
     symbol: ClassVar[str]
-    #: Printing precedence 1 (loosest) to 5, and associativity (see :mod:`ltlplan.spec.printer`).
-    level: ClassVar[int]
-    right_associative: ClassVar[bool]
 
     def __post_init__(self) -> None:
         if type(self) is Binary:
@@ -241,8 +235,6 @@ class And(Binary):
     """Conjunction ``a & b``: both hold at this position."""
 
     symbol: ClassVar[str] = "&"
-    level: ClassVar[int] = 4
-    right_associative: ClassVar[bool] = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -250,8 +242,6 @@ class Or(Binary):
     """Disjunction ``a | b``: at least one holds at this position."""
 
     symbol: ClassVar[str] = "|"
-    level: ClassVar[int] = 2
-    right_associative: ClassVar[bool] = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -259,8 +249,6 @@ class Xor(Binary):
     """Exclusive or ``a xor b`` = ``!(a <-> b)``: exactly one holds at this position."""
 
     symbol: ClassVar[str] = "xor"
-    level: ClassVar[int] = 3
-    right_associative: ClassVar[bool] = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -268,8 +256,6 @@ class Implies(Binary):
     """Implication ``a -> b`` = ``!a | b``."""
 
     symbol: ClassVar[str] = "->"
-    level: ClassVar[int] = 1
-    right_associative: ClassVar[bool] = True
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -277,8 +263,6 @@ class Equiv(Binary):
     """Equivalence ``a <-> b`` = ``(a & b) | (!a & !b)``: both hold or neither does."""
 
     symbol: ClassVar[str] = "<->"
-    level: ClassVar[int] = 1
-    right_associative: ClassVar[bool] = True
 
 
 # -- temporal binary operators -------------------------------------------------
@@ -289,8 +273,6 @@ class Until(Binary):
     """Strong until ``a U b``: b holds at some position j ≥ i, and a at every position from i before j."""
 
     symbol: ClassVar[str] = "U"
-    level: ClassVar[int] = 5
-    right_associative: ClassVar[bool] = True
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -298,8 +280,6 @@ class Release(Binary):
     """Release ``a R b`` = ``!(!a U !b)``: b holds up to and including the first position where a holds, or forever."""
 
     symbol: ClassVar[str] = "R"
-    level: ClassVar[int] = 5
-    right_associative: ClassVar[bool] = True
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -307,8 +287,6 @@ class WeakUntil(Binary):
     """Weak until ``a W b`` = ``(a U b) | G a``: like ``U`` without the obligation that b ever holds."""
 
     symbol: ClassVar[str] = "W"
-    level: ClassVar[int] = 5
-    right_associative: ClassVar[bool] = True
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -316,8 +294,6 @@ class StrongRelease(Binary):
     """Strong release ``a M b`` = ``b U (a & b)``: like ``R`` with the obligation that a holds some time."""
 
     symbol: ClassVar[str] = "M"
-    level: ClassVar[int] = 5
-    right_associative: ClassVar[bool] = True
 
 
 TRUE = Constant(True)

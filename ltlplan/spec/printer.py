@@ -7,8 +7,7 @@ is followed by a space (``G F a``, ``X !a``), ``!`` is not (``!a``); an atom is
 printed bare when Spot's lexing reads the bare word as exactly that atom,
 otherwise double-quoted with ``"`` and ``\\`` escaped.
 
-Parentheses follow the precedence levels of the grammar (``grammar/ltl.lark``),
-which each node class declares as its ``level``::
+Parentheses follow the precedence levels of the grammar (``grammar/ltl.lark``)::
 
     level 1  ->  <->      right-associative
     level 2  |            left-associative
@@ -30,12 +29,26 @@ from ltlplan.spec.lexer import ATOM_RE
 from ltlplan.spec.tree import Node, depth, size
 
 # The node classes (ltlplan.spec.formula) print through this module, so it does
-# not import them: it reads what each class declares, ``level`` (1-5 binary, 6
-# unary, 7 leaf), ``symbol``, ``right_associative`` and ``children()``, and an
-# atom's ``name`` or a constant's ``value``.
+# not import them: it reads a node's ``children()``, an operator's ``symbol``, and
+# an atom's ``name`` or a constant's ``value``.
 
 _KEYWORDS = frozenset({"U", "R", "V", "W", "M", "xor"})
+
+#: (level, right-associative) of each binary operator, by its symbol.
+_BINARY_LEVEL: dict[str, tuple[int, bool]] = {
+    "->": (1, True), "<->": (1, True),
+    "|": (2, False),
+    "xor": (3, False),
+    "&": (4, False),
+    "U": (5, True), "R": (5, True), "W": (5, True), "M": (5, True),
+}
 _UNARY_LEVEL = 6
+_LEAF_LEVEL = 7
+
+
+def _level(f: Node) -> int:
+    n = len(f.children())
+    return _BINARY_LEVEL[f.symbol][0] if n == 2 else _UNARY_LEVEL if n == 1 else _LEAF_LEVEL
 
 
 def is_bare_atom(name: str) -> bool:
@@ -76,7 +89,7 @@ def to_string(f: Node) -> str:
     nodes or :data:`MAX_PRINT_DEPTH` levels raises :class:`~ltlplan.errors.SpecError`
     instead of printing for ever (its text could not be parsed back anyway).
     """
-    if not (hasattr(f, "level") and callable(getattr(f, "children", None))):
+    if not callable(getattr(f, "children", None)):
         raise TypeError(f"not a formula node: {f!r}")
     n = size(f)
     if n > MAX_PRINT_SIZE:
@@ -91,14 +104,14 @@ def _to_string(f: Node) -> str:
     kids = f.children()
     if len(kids) == 1:
         arg = _to_string(kids[0])
-        if kids[0].level < _UNARY_LEVEL:
+        if _level(kids[0]) < _UNARY_LEVEL:
             arg = f"({arg})"
         symbol = f.symbol
         return f"{symbol}{arg}" if symbol == "!" or arg.startswith("(") else f"{symbol} {arg}"
     if len(kids) == 2:
-        level, right_assoc = f.level, f.right_associative
+        level, right_assoc = _BINARY_LEVEL[f.symbol]
         left, right = _to_string(kids[0]), _to_string(kids[1])
-        left_level, right_level = kids[0].level, kids[1].level
+        left_level, right_level = _level(kids[0]), _level(kids[1])
         if left_level < level or (left_level == level and right_assoc):
             left = f"({left})"
         if right_level < level or (right_level == level and not right_assoc):
