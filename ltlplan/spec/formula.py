@@ -20,12 +20,14 @@ Semantics (on an infinite word w = w_0 w_1 …, position i; ``w, i ⊨ φ``)::
     F φ = 1 U φ     G φ = 0 R φ     φ W ψ = (φ U ψ) | G φ     φ M ψ = ψ U (φ & ψ)
 
 Construction checks the field types (a ``TypeError`` for a missing field, a
-non-formula operand, a non-str atom name or a non-bool constant): the check
-is one ``isinstance`` per field, negligible next to parsing (about 50 µs a
-token).  Every node computes its hash once, at construction, from its class
-name and its fields (whose hashes are already computed), because the encoders
-hash formulas a lot; the hash is not pickled (a pickle rebuilds the node
-through its constructor, so the hash is that of the process that loads it).
+non-formula operand, a non-str atom name or a non-bool constant; a
+``ValueError`` for an empty atom name, which could not be printed back): one
+``isinstance`` per field, negligible next to parsing (about 50 µs a token).
+Every node computes its hash once, at construction, from its class name and
+its children's hashes (already computed), because the encoders hash formulas a
+lot; equality compares the class, then the hash, then the fields.  The hash is
+not pickled: a pickle rebuilds the node through its constructor, so the hash
+is that of the process that loads it (str hashes differ between processes).
 """
 
 from __future__ import annotations
