@@ -63,7 +63,7 @@ MODES = ("first", "shortest")
 DEFAULT_MODE = "first"
 OBJECTIVES = ("none", "effort", "energy", "clearance")
 DEFAULT_OBJECTIVE = "effort"
-#: DIS-PLAN's encodings.
+#: And the planner's DIS-PLAN encodings.
 ENCODINGS = ("auto", "bmc", "reach")
 
 
