@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog, minimize
 
 from ltlplan.cli.main import main
-from ltlplan.continuous import ContinuousProblem, LpSession, check
+from ltlplan.abstraction import abstract
+from ltlplan.continuous import ContinuousProblem, LpSession, check, formulation_for
 from ltlplan.continuous import objective as objective_module
 from tests.support.box_instances import box_cells, integrator_chain
 from ltlplan.continuous.objective import OBJECTIVES, attempt, optimize
@@ -355,15 +356,21 @@ def rooms_margin(world) -> float:
 @pytest.mark.parametrize("spec", SPECS, ids=lambda p: p.stem)
 def test_clearance_is_never_below_the_default_on_the_spec_library(rooms, spec):
     formula = parse(spec.read_text())
-    default = plan(rooms, formula, mode="first", timeout=20)
     best = plan(rooms, formula, mode="first", timeout=20, objective="clearance")
-    assert best.status == default.status
-    if default.status != "sat":
+    if best.status != "sat":
+        assert plan(rooms, formula, mode="first", timeout=20).status == best.status
         return
-    assert best.cells == default.cells and best.loop == default.loop  # re-solved over the same candidate
     assert best.stats.quality["objective_status"] == "optimal"
     assert verify_plan(best, rooms, formula).ok
-    assert best.stats.quality["min_clearance"] >= default.stats.quality["min_clearance"] - 1e-12
+    # The default objective's trajectory over the same candidate (a second plan() could shorten differently:
+    # the first mode's shortening has a time budget), solved as the planner solves it.
+    n = rooms.robot.A.shape[0]
+    problem = ContinuousProblem.build(rooms.robot, abstract(rooms), formulation=formulation_for(n), atoms=atoms(formula))
+    effort = check(problem, best.cells, best.loop)
+    assert effort.feasible
+    default = dataclasses.replace(best, states=effort.states, inputs=effort.inputs)
+    default_clearance = quality.measure(default, rooms, atoms(formula))["min_clearance"]
+    assert best.stats.quality["min_clearance"] >= default_clearance - 1e-12
     # the LP's certified margin r rose far above the default's δ (measured: 0.048 m at least, δ = 2e-5 m)
     assert best.stats.quality["clearance_margin"] > 100 * rooms_margin(rooms)
     # the stats are the plan's own measures
@@ -374,19 +381,24 @@ def test_clearance_is_never_below_the_default_on_the_spec_library(rooms, spec):
 @pytest.mark.parametrize("objective", ["none", "effort", "energy"])
 def test_every_objective_keeps_the_candidate_and_wins_on_its_measure(rooms, objective):
     formula = parse("F r2 & F r3")
-    default = plan(rooms, formula, mode="first", timeout=20)
     other = plan(rooms, formula, mode="first", timeout=20, objective=objective)
-    assert other.status == default.status == "sat"
+    assert other.status == "sat"
     assert verify_plan(other, rooms, formula).ok
     assert other.stats.quality["objective"] == objective
     for key in ("effort", "energy", "path_length", "duration", "min_clearance"):
         assert key in other.stats.quality
     assert other.stats.quality["duration"] == pytest.approx(other.horizon * rooms.robot.dt)
+    # against the default objective's trajectory over the same candidate (not a second plan(): the first
+    # mode's shortening has a time budget, so it may end on another candidate)
+    n = rooms.robot.A.shape[0]
+    problem = ContinuousProblem.build(rooms.robot, abstract(rooms), formulation=formulation_for(n), atoms=atoms(formula))
+    effort = check(problem, other.cells, other.loop)
+    assert effort.feasible
+    default = quality.measure(dataclasses.replace(other, states=effort.states, inputs=effort.inputs), rooms, atoms(formula))
     if objective == "energy":
-        assert other.cells == default.cells
-        assert other.stats.quality["energy"] <= default.stats.quality["energy"] * (1 + 1e-9)
+        assert other.stats.quality["energy"] <= default["energy"] * (1 + 1e-9)
     if objective == "effort":
-        assert other.stats.quality["effort"] == pytest.approx(default.stats.quality["effort"])
+        assert other.stats.quality["effort"] == pytest.approx(default["effort"])
 
 
 def test_an_optimized_plan_that_fails_verification_is_not_returned(rooms, monkeypatch):
