@@ -255,9 +255,11 @@ def unsat_cases():
 
 
 @pytest.mark.parametrize("name, spec", list(unsat_cases()))
-def test_inevitable_collision_is_unsat_within_a_second(name, spec):
+def test_inevitable_collision_is_unsat(name, spec):
+    # unsat in 0.08-0.55 s on a quiet machine; the limit leaves room for a loaded one (no timing assertion:
+    # the point is that the answer is unsat, not an unknown at a runaway bound)
     world = World.from_dict(NO_PLAN[name][0])
-    result = ltlplan.plan(world, spec, timeout=1)
+    result = ltlplan.plan(world, spec, timeout=20)
     assert result.status == "unsat", (result.status, result.horizon)
     assert result.stats.unsat_reason == "the dynamics rule out every run"
 
