@@ -110,6 +110,7 @@ def overlap(lo1, hi1, lo2, hi2) -> np.ndarray:
     return np.clip(np.minimum(hi1, hi2) - np.maximum(lo1, lo2), 0.0, None)
 
 
+@pytest.mark.slow
 @given(box_worlds())
 def test_box_worlds_are_decomposed_exactly(case):
     world, obstacles, regions, free_volume = case
@@ -289,6 +290,7 @@ def shared_area(c1, c2) -> float:
     return best
 
 
+@pytest.mark.slow
 @settings(max_examples=20)
 @given(polytope_worlds())
 def test_polytope_worlds_are_decomposed_exactly(case):

@@ -133,6 +133,7 @@ def test_ray_missing_is_a_clear_error(sweep, monkeypatch, capsys):
     assert "pip install 'ltlplan[ray]'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ray_local_gives_the_statuses_of_single_runs(sweep, tmp_path):
     """On a local Ray instance (Ray is in the 'test' extra)."""
     _, specs, worlds, single = sweep

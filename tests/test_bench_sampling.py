@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 import dataclasses
 import json
 import math
@@ -80,6 +82,7 @@ def test_summaries_count_a_timeout_at_its_limit():
     assert s["status"] == "skipped" and s["time_s"] is None and s["runs"] == 0
 
 
+@pytest.mark.slow
 def test_the_smoke_configuration_runs_and_renders(tmp_path):
     res = suite.run_suite(SMOKE, command="smoke")
     recs = suite.records(res, "sampling")

@@ -11,6 +11,8 @@ valid paths carrying the literals, None exactly when hop distances forbid it.
 
 from __future__ import annotations
 
+import pytest
+
 import networkx as nx
 import numpy as np
 from hypothesis import given, settings
@@ -26,6 +28,7 @@ from tests.support.lemma_audit import BOUNDARY, INFEASIBLE, WORLDS, instances, m
 from tests.support.lp_oracle import robustness
 
 
+@pytest.mark.slow
 @settings(max_examples=6)
 @given(instances)
 def test_no_dilated_lemma_excludes_a_feasible_candidate(inst):
@@ -73,6 +76,7 @@ def test_dilation_covers_the_infeasible_gaps_of_a_speed_limit():
         assert lemma.shiftable and lemma.loop is None and tuple(c for _, c in lemma.literals) == (0, 2)
 
 
+@pytest.mark.slow
 def test_dilation_of_a_start_state_core_moves_its_literals():
     # From rest, the far cell cannot be reached early; the x0 core and its variants say when.
     problem, edges = make_problem("corridor", 2, 1.0, 0.5, (0.2, 0.5), (0, 0), None, False)

@@ -47,6 +47,7 @@ def brute_force_prefix(audit, cells):
     return None
 
 
+@pytest.mark.slow
 @settings(max_examples=8)
 @given(instances)
 def test_no_lemma_excludes_a_feasible_candidate(inst):
@@ -65,6 +66,7 @@ def test_no_lemma_excludes_a_feasible_candidate(inst):
     assert audit.checked > 0 or not audit.infeasible()
 
 
+@pytest.mark.slow
 @settings(max_examples=8)
 @given(instances)
 def test_cores_are_irreducible_and_prefixes_earliest(inst):
@@ -133,6 +135,7 @@ def test_lemma_scope():
         Lemma(((0, 0),), loop=1)
 
 
+@pytest.mark.slow
 def test_shifted_and_loop_lemmas_against_brute_force():
     # A speed limit makes infeasibility intrinsic (shiftable cores), lassos make closure lemmas:
     # check every such lemma, at every shift and bound it claims, against all candidates up to bound 5.
@@ -147,6 +150,7 @@ def test_shifted_and_loop_lemmas_against_brute_force():
     assert kinds["shiftable"] > 0 and kinds["loop"] > 0, kinds
 
 
+@pytest.mark.slow
 def test_lemmas_on_an_abstraction_against_the_oracle():
     # Cells from ltlplan.abstraction.abstract (a triangulated free space around a slanted obstacle,
     # so the segment sets Q_ij come from non-axis-aligned shared faces): every core and dilated

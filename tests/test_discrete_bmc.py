@@ -69,6 +69,7 @@ def _first_sat(answers) -> int:
     witnesses=st.sampled_from(["both", "lasso", "loopfree"]),
     solver=st.sampled_from(["glucose4", "cadical195"]),
 )
+@pytest.mark.slow
 def test_agrees_with_brute_force(system, formula, witnesses, solver):
     adjacency, labels, initial = system
     answers = []

@@ -54,6 +54,7 @@ def is_path(cells, adjacency, initial) -> bool:
     return cells[0] in initial and all(y == x or y in adjacency[x] for x, y in zip(cells, cells[1:]))
 
 
+@pytest.mark.slow
 @examples(1.5)
 @given(system=systems(2, 5), formula=spec_formulas(), solver=st.sampled_from(["glucose4", "cadical195"]))
 def test_encoder_agrees_with_brute_force(system, formula, solver):
@@ -178,6 +179,7 @@ def test_emptiness_is_exact_against_brute_force(system, formula):
     event("unsat" if witness is None else "sat")
 
 
+@pytest.mark.slow
 @examples(0.5)
 @given(system=systems(min_nodes=2, max_nodes=3), formula=formulas(names=("a", "b"), max_leaves=6))
 def test_emptiness_none_means_no_path_at_any_small_length(system, formula):

@@ -67,6 +67,7 @@ def test_free_end_is_the_seeds_semantics():
     assert free.horizon < stay.horizon
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("passages", [1, 2])
 def test_reach_avoid_encodings_agree_on_the_bound(passages):
     world = World.from_dict(maze(passages))
@@ -234,6 +235,7 @@ def test_plan_json_round_trip(tmp_path):
     assert verify_plan(again, world, formula).ok
 
 
+@pytest.mark.slow
 def test_shift_invariant_closure_lemmas_are_reused_at_later_bounds():
     # A patrol around a wall: lassos whose closure x_K = x_l is infeasible from any start
     # state come back at every bound with the loop shifted; the planner re-adds them.

@@ -43,6 +43,7 @@ def room3d():
     return world, p
 
 
+@pytest.mark.slow
 def test_2d_lasso_animation_plays_prefix_then_loop_twice(rooms, tmp_path):
     world, p = rooms
     out = tmp_path / "plan.gif"
@@ -52,6 +53,7 @@ def test_2d_lasso_animation_plays_prefix_then_loop_twice(rooms, tmp_path):
     assert _gif_frames(out) == n
 
 
+@pytest.mark.slow
 def test_3d_animation(room3d, tmp_path):
     world, p = room3d
     out = tmp_path / "plan3d.gif"
@@ -119,6 +121,7 @@ def stored(tmp_path_factory):
     return d, out
 
 
+@pytest.mark.slow
 def test_plot_redraws_a_stored_plan(stored, tmp_path, capsys):
     _, plan_file = stored
     png, gif, table = tmp_path / "p.png", tmp_path / "p.gif", tmp_path / "p.csv"

@@ -214,12 +214,14 @@ def sentences(draw, start: str = "start", budget: int = 60):
     return expand(NonTerminal(start))
 
 
+@pytest.mark.slow
 @given(sentences(start="formula"))
 def test_grammar_sentences_parse_and_round_trip(text):
     f = _quiet(text)
     assert _quiet(to_string(f)) == f
 
 
+@pytest.mark.slow
 @given(sentences())
 def test_grammar_sentences_with_definitions_parse(text):
     """Any sentence parses, except where a let name is reused (a semantic error, located)."""

@@ -196,6 +196,7 @@ def _check(case) -> tuple[bool, str | None] | None:
     return verdict.ok, verdict.violation
 
 
+@pytest.mark.slow
 @settings(max_examples=60)
 @given(cases("single"))
 def test_single_integrator_chords_agree_with_dense_sampling(case):
@@ -208,6 +209,7 @@ def test_double_integrator_arcs_agree_with_dense_sampling(case):
     assume(_check(case) is not None)
 
 
+@pytest.mark.slow
 def test_the_random_cases_cover_both_verdicts():
     """The same generator over fixed seeds: both verdicts occur often, rejections between samples (a chord or
     arc through an obstacle or a region) among them, and the margin filter keeps most cases."""
