@@ -653,11 +653,7 @@ def write_figures(results: dict, directory) -> list[str]:
         ax.set_title("Time against the state dimension (cf. the seed's Fig. 4)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = directory / "fig4.png"
-        fig.savefig(path)
-        plt.close(fig)
-        written.append(str(path))
+        written.append(_save(fig, directory / "fig4.png"))
     recs = _section(results, "encoding")
     if recs:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.0, 3.4), dpi=100)
@@ -673,13 +669,19 @@ def write_figures(results: dict, directory) -> list[str]:
             a.set_xlabel("bound K")
             a.grid(True, alpha=0.3)
         a1.legend(fontsize=6)
-        fig.tight_layout()
-        path = directory / "encoding.png"
-        fig.savefig(path)
-        plt.close(fig)
-        written.append(str(path))
+        written.append(_save(fig, directory / "encoding.png"))
     return written
 
+
+
+def _save(fig, path) -> str:
+    """Lay out, write and close a figure; its path."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return str(path)
 
 __all__ = [
     "SEED_TABLE1", "SEED_FIG4_N50", "BLOCKS", "TITLES", "RENDERERS", "fmt_s", "fmt_spread", "table", "generated_by",
