@@ -35,14 +35,13 @@ class LpStats:
         """Count a noteworthy event (a fallback, a disagreement)."""
         self.events[event] = self.events.get(event, 0) + 1
 
+    def counts(self) -> dict[str, int]:
+        """The solves by purpose (``lp_calls_<purpose>``) and the events by name: what a plan's stats report."""
+        return {**{f"lp_calls_{k}": v[0] for k, v in self.by_purpose.items()}, **self.events}
+
     def as_dict(self) -> dict:
         """A JSON-friendly summary."""
-        return {
-            "lp_calls": self.calls,
-            "lp_time_s": self.time_s,
-            **{f"lp_calls_{k}": v[0] for k, v in self.by_purpose.items()},
-            **self.events,
-        }
+        return {"lp_calls": self.calls, "lp_time_s": self.time_s, **self.counts()}
 
 
 class LpSession:

@@ -173,6 +173,11 @@ class _Run:
         tally.time_abstraction_s = tally.elapsed() - t
         self.cells, self.adjacency, self.labels = self.graph.cells, self.graph.adjacency, self.graph.labels
         self.initial, self.start_letter = initial_cells(world, self.graph, exact=self.ltlf)
+        # The steps the dynamics force (a lagged system's first moves), restricted like step 0, and the fixed
+        # letters of the steps whose position no cell's labels match (step 0 on a corner, say).
+        self.forced, self.letters = forced_cells(world, self.graph, self.robot)
+        if self.start_letter is not None:
+            self.letters[0] = self.start_letter
         tally.cells, tally.edges = len(self.cells), len(self.graph.edges)
         self.problem: ContinuousProblem | None = None
         self.session: LpSession | None = None  # the LP layer's deadline, counts and caches, once the problem is built
@@ -181,9 +186,7 @@ class _Run:
 
     def answer(self, status: Status, horizon: int, **kw) -> Plan:
         """A :class:`Plan` with the counts so far (the LP calls by purpose and numerical events included)."""
-        lp = {}
-        if self.session is not None:
-            lp = {k: v for k, v in self.session.stats.as_dict().items() if k.startswith("lp_calls_") or not k.startswith("lp_")}
+        lp = self.session.stats.counts() if self.session is not None else {}
         return Plan(status=status, spec=self.spec_text, horizon=horizon, dynamics=_dynamics(self.robot),
                     stats=self.tally.freeze(lp), semantics=self.semantics, end=self.end, **kw)
 
@@ -258,7 +261,7 @@ class _Run:
         limit.  None when no timing was found (the exact search takes over).
         """
         tally, problem = self.tally, self.problem
-        admissible = self.word_check(self.letters())
+        admissible = self.word_check(self.letters)
         visits, loop_visit = collapse(witness.cells, witness.loop)
         shapes = []
         if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
@@ -298,8 +301,8 @@ class _Run:
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
         tally = self.tally
-        forced = forced_cells(self.world, self.graph, self.robot)[0]
-        encoder = self.encoder(encoding, self.letters())
+        forced = self.forced
+        encoder = self.encoder(encoding, self.letters)
         restricted: set[int] = set()
         store = LemmaStore()
         K = 0
@@ -373,13 +376,6 @@ class _Run:
                 tally.clauses_learned += store.learn(enc, lemma, K)
 
     # -- pieces
-
-    def letters(self) -> dict[int, frozenset[str]]:
-        """The fixed letters of step 0 and the forced steps whose position no cell's labels match."""
-        letters = forced_cells(self.world, self.graph, self.robot)[1]
-        if self.start_letter is not None:
-            letters[0] = self.start_letter
-        return letters
 
     def encoder(self, encoding: str, letters: dict[int, frozenset[str]]):
         """DIS-PLAN's encoder (:func:`~ltlplan.discrete.make_encoder`): reach-avoid when the formula has that shape, else BMC.
