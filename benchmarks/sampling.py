@@ -468,7 +468,10 @@ def slopes(results: dict) -> dict[tuple[int, str], dict]:
     """Per (maze, mode): the log-log slope of the median total time against the median K over the dt that answered sat.
 
     First mode also gets the slope of the time to the first plan against the
-    first plan's K.  ``points`` lists (dt, K, seconds).
+    first plan's K.  Shortest mode counts a dt only when every run *proved*
+    its plan shortest (K equal to the lower bound): at the time limit it
+    returns the timed plan instead, whose time is the limit, not a cost.
+    ``points`` lists (dt, K, seconds).
     """
     out = {}
     mazes = [r for r in _ours(results) if r["group"] == "maze"]
@@ -476,7 +479,8 @@ def slopes(results: dict) -> dict[tuple[int, str], dict]:
         pts, first = [], []
         for (dt,), runs in sorted(_by(recs, "dt").items(), reverse=True):
             s = summarize(runs)
-            if s["all_sat"] and s["K"]:
+            proven = mode == "first" or all(r.get("lower_bound") == r["horizon"] for r in runs if r["status"] != "skipped")
+            if s["all_sat"] and s["K"] and proven:
                 pts.append((dt, s["K"], s["time_s"]))
                 if s["first_s"] and s["first_K"]:
                     first.append((dt, s["first_K"], s["first_s"]))
@@ -633,7 +637,7 @@ def render_sampling(results: dict) -> str:
                     row.append("–" if v["first_slope"] is None else f"{v['first_slope']:.2f}")
             body.append(row)
         out.append("**Log-log slope of time against K** per maze (least squares over the dt values every run of which "
-                   "answered sat; median time and K of those runs)\n")
+                   "answered sat — in shortest mode, with its plan proven shortest; median time and K of those runs)\n")
         out.append(_table(["passages", "first: slope (total)", "first: points (dt, final K, total)",
                            "first: slope (first plan vs first K)", "shortest: slope", "shortest: points"], body))
         out.append("")
@@ -738,14 +742,19 @@ def consistency(results: dict) -> list[str]:
     """Runs that contradict each other: a plan shorter than a bound the shortest search proved infeasible (same semantics).
 
     Every sat run of first mode on a problem must have K >= every lower bound
-    that shortest mode reported on it, and every shortest plan must be no
-    longer than any first-mode plan; each violation is one line.
+    that shortest mode reported on it, every *proven* shortest plan (its K
+    equal to its lower bound) must be no longer than any first-mode plan, and
+    the proven shortest plans must agree on K; each violation is one line.  A
+    shortest-mode plan above its lower bound is the timed plan returned at the
+    time limit, shortened for as long as the time allowed: its K may differ
+    from run to run.
     """
     bad = []
     ours = _ours(results)
     for (problem,), recs in _by(ours, "problem").items():
         lbs = [r["lower_bound"] for r in recs if r["mode"] == "shortest" and r.get("lower_bound") is not None]
-        short = [r["horizon"] for r in recs if r["mode"] == "shortest" and r["status"] == "sat"]
+        short = [r["horizon"] for r in recs if r["mode"] == "shortest" and r["status"] == "sat"
+                 and r.get("lower_bound") == r["horizon"]]
         for r in recs:
             if r["mode"] != "first" or r["status"] != "sat":
                 continue
@@ -763,7 +772,7 @@ def consistency_line(results: dict) -> str:
     bad = consistency(results)
     if not bad:
         return ("Consistency: every first-mode plan is at least as long as every lower bound and every plan shortest mode "
-                "proved on the same problem, and the shortest runs agree on K.")
+                "proved on the same problem, and the proven shortest plans agree on K.")
     return "**Inconsistent runs** (a planner bug): " + "; ".join(bad)
 
 

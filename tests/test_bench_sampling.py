@@ -54,6 +54,20 @@ def test_loglog_slope_recovers_a_power_law(log_c, b, ks):
     assert math.isclose(sampling.loglog_slope(pts), b, rel_tol=1e-6, abs_tol=1e-6)
 
 
+def test_shortest_slope_counts_only_proven_plans():
+    def rec(mode, dt, K, lb, t):
+        return {"section": "sampling", "group": "maze", "problem": f"maze2-dt{dt}", "passages": 2, "dt": dt, "mode": mode,
+                "status": "sat", "horizon": K, "lower_bound": lb, "time_total_s": t, "time_first_plan_s": t / 2,
+                "first_horizon": K, "timeout_s": 60.0, "run": 0, "lp_calls": 1, "sat_calls": 1}
+    # dt 0.25 ran into the limit: the timed plan came back (K above its lower bound), at the limit's time
+    recs = [rec("shortest", 1.0, 20, 20, 1.0), rec("shortest", 0.5, 40, 40, 8.0), rec("shortest", 0.25, 90, 60, 60.0),
+            rec("first", 1.0, 22, 0, 0.1), rec("first", 0.5, 44, 0, 0.2), rec("first", 0.25, 88, 0, 0.4)]
+    sl = sampling.slopes({"records": recs})
+    assert [p[0] for p in sl[(2, "shortest")]["points"]] == [1.0, 0.5]
+    assert math.isclose(sl[(2, "shortest")]["slope"], 3.0)
+    assert [p[0] for p in sl[(2, "first")]["points"]] == [1.0, 0.5, 0.25]
+
+
 def test_loglog_slope_needs_two_horizons():
     assert sampling.loglog_slope([(10, 1.0)]) is None
     assert sampling.loglog_slope([(10, 1.0), (10, 2.0)]) is None
@@ -135,6 +149,15 @@ def test_consistency_flags_a_plan_below_a_proven_bound():
                 "lower_bound": lb, "run": run}
     good = {"records": [rec("shortest", "sat", 20, 20), rec("first", "sat", 25, 0), rec("shortest", "unknown", 18, 18, 1)]}
     assert sampling.consistency(good) == []
+    # at the time limit shortest mode returns the timed plan, shortened for as long as the time allowed
+    timed_out = {"records": [rec("shortest", "sat", 31, 20), rec("shortest", "sat", 29, 22, 1), rec("first", "sat", 30, 0)]}
+    assert sampling.consistency(timed_out) == []
+    disagree = {"records": [rec("shortest", "sat", 20, 20), rec("shortest", "sat", 21, 21, 1)]}
+    (line,) = sampling.consistency(disagree)
+    assert "different K [20, 21]" in line
+    shorter = {"records": [rec("shortest", "sat", 20, 19), rec("first", "sat", 18, 0)]}
+    (line,) = sampling.consistency(shorter)
+    assert "below the proven lower bound 19" in line
     bad = {"records": [rec("shortest", "unknown", 30, 30), rec("first", "sat", 25, 0)]}
     (line,) = sampling.consistency(bad)
     assert "below the proven lower bound 30" in line
