@@ -140,6 +140,43 @@ def test_the_failing_visit_is_the_one_of_the_earliest_infeasible_prefix(wall):
     assert kinds == {"feasible", "closure", "entry", "overshoot"}
 
 
+def test_a_closure_hint_against_the_ray_is_a_proof_that_the_path_fails(wall):
+    """``_closure_hint`` False means the ray certifies the path itself: never on a candidate whose path is feasible."""
+    from ltlplan.continuous.lp import CandidateSolver
+
+    problem, visits = wall
+    session = LpSession(problem)
+    hints = set()
+    for d in ((1, 1, 1, 1), (3, 2, 5, 1), (12, 1, 1, 1), (12, 10, 2, 1), (9, 10, 12, 1), (12, 10, 7, 1), (16, 3, 12, 1)):
+        cells, loop = T.expand(visits, d, rest=True)
+        solver = CandidateSolver(session, cells, loop)
+        if check(problem, cells, loop, session=session).feasible:
+            continue
+        hint = T._closure_hint(solver)
+        hints.add(hint)
+        if not hint:
+            assert T._failing_step(solver, d, len(visits) - 1, True) != "closure", d
+    assert hints  # some candidates were infeasible
+
+
+@pytest.mark.parametrize("every", [1, 2, T.CONFIRM_EVERY])
+def test_retime_with_closure_hints_returns_a_feasible_stop(wall, monkeypatch, every):
+    """However often the hint is confirmed, the at-rest timing found is feasible (each is an LP's verdict)."""
+    problem, visits = wall
+    monkeypatch.setattr(T, "CONFIRM_EVERY", every)
+    hints = []
+    real = T._closure_hint
+    monkeypatch.setattr(T, "_closure_hint", lambda solver: hints.append(real(solver)) or hints[-1])
+    # too short a stop after a fast arrival: closure failures in a row, and (3, 2, 5, 1) a path failure after them
+    for d in ((3, 2, 5, 1), (12, 1, 1, 1), (12, 10, 2, 1), (6, 5, 3, 1)):
+        timing = T.retime(problem, visits, rest=True, durations=d)
+        assert timing is not None and timing.rest
+        assert_feasible_timing(problem, timing, visits, len(visits) - 1)
+    assert True in hints  # the hint was taken
+    if every > 2:  # unconfirmed hints: after closure repairs, (3, 2, 5, 1)'s ray points at the path again
+        assert False in hints
+
+
 def test_deadline_raises_and_restores_the_sessions_own(wall):
     problem, visits = wall
     session = LpSession(problem)

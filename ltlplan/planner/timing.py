@@ -49,7 +49,10 @@ visit) expand the visits into the candidate
   visits' boundaries, prefixes being monotone) says where time is missing, and
   only the visits just before that sample get longer (more of them when the
   same visit fails again); a lasso whose path is feasible but whose closure is
-  not gets longer lap visits (the last visit, for the at-rest ending);
+  not gets longer lap visits (the last visit, for the at-rest ending).  In a
+  run of closure failures the Farkas ray of the failed check says whether the
+  closure takes part (a warm re-solve), and that hint replaces the dearer
+  diagnosis LP, which confirms it every :data:`CONFIRM_EVERY` rounds;
 * :func:`compress` — anytime shortening of a feasible timing: one global
   scale by bisection, then per-visit bisection of each duration, every trial
   one :func:`~ltlplan.continuous.check`, never returning anything but a
@@ -73,8 +76,8 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpResult, LpSession, TimeLimitReached, check
 from ltlplan.continuous.candidate import cell_ids
-from ltlplan.continuous.explain import earliest_infeasible_prefix, prefix_system
-from ltlplan.continuous.lp import CandidateSolver
+from ltlplan.continuous.explain import earliest_infeasible_prefix, full_system, prefix_system
+from ltlplan.continuous.lp import CandidateSolver, ray_support
 from ltlplan.continuous.session import session_for
 
 #: Samples a timing may have at most, by default (a robot at dt 0.1 s over a long mission needs ~500).
@@ -88,6 +91,8 @@ CLOSURE_GROWTH = 1.5
 SCALE_STEPS = 5
 #: Repeated failures at the same visit widen the blame to this many more earlier visits each time.
 WIDEN_EVERY = 2
+#: In a run of closure failures, the Farkas ray's hint is confirmed by the diagnosis LP every this many rounds.
+CONFIRM_EVERY = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -334,6 +339,20 @@ def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | N
     return end - 1
 
 
+def _closure_hint(solver: CandidateSolver) -> bool:
+    """Whether the Farkas ray of the candidate's (infeasible) LP uses the closure rows: a hint, not a proof.
+
+    One warm re-solve of the system just found infeasible (its basis is the
+    certificate).  A ray without the closure proves the path itself
+    infeasible; one with it only suggests that the closure is to blame.
+    """
+    out, lp = solver.solve(full_system(solver), purpose="timing", want_ray=True)
+    if out.feasible:
+        return False
+    support = ray_support(lp, out.ray)
+    return support is not None and support.closure
+
+
 def retime(
     problem: ContinuousProblem,
     visits: Sequence[int],
@@ -396,6 +415,7 @@ def retime(
         for i in free:
             d[i] = max(1, int(0.9 * d[i]))
     failures: dict[int, int] = {}
+    closures, streak = False, 0  # whether the last failure was the closure, and for how many rounds in a row
     with _Clock(session, deadline) as clock:
         for _ in range(max_rounds):
             clock.check()
@@ -409,7 +429,15 @@ def retime(
                 s = "closure" if k is None else k + 1
             else:
                 result = check(problem, cells, loop, session=session)
-                s = None if result.feasible else _failing_step(solver, d, loop_visit, rest)
+                s = None
+                if not result.feasible:
+                    streak = streak + 1 if closures and _closure_hint(solver) else 0
+                    # In a run of closure failures the ray's hint stands in for the diagnosis LP (the dearer
+                    # one: random maze 2, n = 50: 10 diagnoses 3.1 s, 11 checks 1.1 s), confirmed every
+                    # CONFIRM_EVERY rounds, so a wrong hint costs at most that many repairs.
+                    s = "closure" if streak % CONFIRM_EVERY else _failing_step(solver, d, loop_visit, rest)
+                    closures = s == "closure"
+                    streak = streak if closures else 0
             if result is not None and result.feasible:
                 return Timing(visits, loop_visit, tuple(d), cells, loop, result,
                               session.stats.calls - calls0, time.perf_counter() - t0, rest)
