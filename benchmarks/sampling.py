@@ -464,13 +464,22 @@ def loglog_slope(points: list[tuple[float, float]]) -> float | None:
     return sum((x - mx) * (y - my) for x, y in pts) / sxx
 
 
+def proven_shortest(rec: dict) -> bool:
+    """Whether a shortest-mode record's plan was proven shortest: its K is the lower bound it reports.
+
+    At the time limit shortest mode returns the timed plan instead (K above
+    the lower bound), shortened for as long as the time allowed.
+    """
+    return rec.get("lower_bound") == rec["horizon"]
+
+
 def slopes(results: dict) -> dict[tuple[int, str], dict]:
     """Per (maze, mode): the log-log slope of the median total time against the median K over the dt that answered sat.
 
     First mode also gets the slope of the time to the first plan against the
-    first plan's K.  Shortest mode counts a dt only when every run *proved*
-    its plan shortest (K equal to the lower bound): at the time limit it
-    returns the timed plan instead, whose time is the limit, not a cost.
+    first plan's K.  Shortest mode counts a dt only when every run's plan is
+    :func:`proven_shortest`: the timed plan returned at the time limit costs
+    the limit, which says nothing about how the cost grows.
     ``points`` lists (dt, K, seconds).
     """
     out = {}
@@ -479,7 +488,7 @@ def slopes(results: dict) -> dict[tuple[int, str], dict]:
         pts, first = [], []
         for (dt,), runs in sorted(_by(recs, "dt").items(), reverse=True):
             s = summarize(runs)
-            proven = mode == "first" or all(r.get("lower_bound") == r["horizon"] for r in runs if r["status"] != "skipped")
+            proven = mode == "first" or all(proven_shortest(r) for r in runs if r["status"] != "skipped")
             if s["all_sat"] and s["K"] and proven:
                 pts.append((dt, s["K"], s["time_s"]))
                 if s["first_s"] and s["first_K"]:
@@ -744,17 +753,15 @@ def consistency(results: dict) -> list[str]:
     Every sat run of first mode on a problem must have K >= every lower bound
     that shortest mode reported on it, every *proven* shortest plan (its K
     equal to its lower bound) must be no longer than any first-mode plan, and
-    the proven shortest plans must agree on K; each violation is one line.  A
-    shortest-mode plan above its lower bound is the timed plan returned at the
-    time limit, shortened for as long as the time allowed: its K may differ
-    from run to run.
+    the proven shortest plans must agree on K; each violation is one line.
+    (A plan not proven shortest, :func:`proven_shortest`, may differ in K from
+    run to run.)
     """
     bad = []
     ours = _ours(results)
     for (problem,), recs in _by(ours, "problem").items():
         lbs = [r["lower_bound"] for r in recs if r["mode"] == "shortest" and r.get("lower_bound") is not None]
-        short = [r["horizon"] for r in recs if r["mode"] == "shortest" and r["status"] == "sat"
-                 and r.get("lower_bound") == r["horizon"]]
+        short = [r["horizon"] for r in recs if r["mode"] == "shortest" and r["status"] == "sat" and proven_shortest(r)]
         for r in recs:
             if r["mode"] != "first" or r["status"] != "sat":
                 continue

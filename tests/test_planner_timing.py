@@ -172,7 +172,8 @@ def test_retime_with_closure_hints_returns_a_feasible_stop(wall, monkeypatch, ev
         timing = T.retime(problem, visits, rest=True, durations=d)
         assert timing is not None and timing.rest
         assert_feasible_timing(problem, timing, visits, len(visits) - 1)
-    assert True in hints  # the hint was taken
+    # every round diagnosed: no hint is asked for; else hints stand in for diagnoses
+    assert (hints == []) if every == 1 else (True in hints)
     if every > 2:  # unconfirmed hints: after closure repairs, (3, 2, 5, 1)'s ray points at the path again
         assert False in hints
 

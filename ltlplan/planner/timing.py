@@ -415,7 +415,7 @@ def retime(
         for i in free:
             d[i] = max(1, int(0.9 * d[i]))
     failures: dict[int, int] = {}
-    closures, streak = False, 0  # whether the last failure was the closure, and for how many rounds in a row
+    closures = 0  # failures in a row blamed on the closure (0: the last failure was not)
     with _Clock(session, deadline) as clock:
         for _ in range(max_rounds):
             clock.check()
@@ -431,13 +431,12 @@ def retime(
                 result = check(problem, cells, loop, session=session)
                 s = None
                 if not result.feasible:
-                    streak = streak + 1 if closures and _closure_hint(solver) else 0
                     # In a run of closure failures the ray's hint stands in for the diagnosis LP (the dearer
-                    # one: random maze 2, n = 50: 10 diagnoses 3.1 s, 11 checks 1.1 s), confirmed every
-                    # CONFIRM_EVERY rounds, so a wrong hint costs at most that many repairs.
-                    s = "closure" if streak % CONFIRM_EVERY else _failing_step(solver, d, loop_visit, rest)
-                    closures = s == "closure"
-                    streak = streak if closures else 0
+                    # one: random maze 2, n = 50: 10 diagnoses 3.1 s, 11 checks 1.1 s); every CONFIRM_EVERY-th
+                    # round is diagnosed, so a wrong hint costs at most that many repairs.
+                    hinted = closures % CONFIRM_EVERY != 0 and _closure_hint(solver)
+                    s = "closure" if hinted else _failing_step(solver, d, loop_visit, rest)
+                    closures = closures + 1 if s == "closure" else 0
             if result is not None and result.feasible:
                 return Timing(visits, loop_visit, tuple(d), cells, loop, result,
                               session.stats.calls - calls0, time.perf_counter() - t0, rest)
