@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from ltlplan.errors import PlanFileError
-from ltlplan.planner.plan import Plan, load_plan, save_plan
+from ltlplan.planner.plan import Dynamics, Plan, load_plan, save_plan
 from ltlplan.planner.verify import verify_plan
 from ltlplan.spec import parse
 from ltlplan.world.models import unicycle_controls
@@ -119,3 +119,26 @@ def test_a_bad_end_is_a_located_plan_file_error(unicycle_plan, tmp_path, bad):
     assert err.value.path == "end" and "bad.json" in str(err.value) and "'stay', 'free'" in str(err.value)
     with pytest.raises(ValueError):
         dataclasses.replace(p, end="forever")
+
+
+# ---------------------------------------------------------------------------- the plan's dynamics
+
+
+def test_dynamics_are_frozen_and_round_trip_through_the_plan_file(unicycle_plan, tmp_path):
+    w, p = unicycle_plan
+    robot = w.robot
+    d = p.dynamics
+    assert isinstance(d, Dynamics) and d.position == tuple(robot.position) and d.dt == robot.dt
+    assert np.array_equal(d.A, robot.A) and np.array_equal(d.B, robot.B)
+    with pytest.raises(ValueError):
+        d.A[0, 0] = 7.0  # read-only arrays: the plan cannot be changed after the fact
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        d.dt = 1.0
+    path = tmp_path / "p.json"
+    save_plan(p, str(path))
+    back = load_plan(str(path)).dynamics
+    assert np.array_equal(back.A, d.A) and np.array_equal(back.B, d.B) and (back.position, back.dt) == (d.position, d.dt)
+    # a mapping with the file's keys is read into a Dynamics (a dt-less model has dt None)
+    q = Plan(status="unknown", spec="F a", horizon=0, dynamics={"A": [[1.0]], "B": [[1.0]], "position": [0]})
+    assert isinstance(q.dynamics, Dynamics) and q.dynamics.position == (0,) and q.dynamics.dt is None
+    assert "dt" not in q.to_json()["dynamics"]

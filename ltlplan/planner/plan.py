@@ -76,6 +76,38 @@ def _frozen_array(a, ndim: int) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
+class Dynamics:
+    """The model a plan's trajectory follows: ``x_{t+1} = A x_t + B u_t``, positions ``x[position]``, time step ``dt``.
+
+    A plan file's ``"dynamics"`` object; ``dt`` is None when the model has no
+    time step (a custom ``A, B``).  The arrays are read-only copies.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    position: tuple[int, ...]
+    dt: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "A", _frozen_array(self.A, 2))
+        object.__setattr__(self, "B", _frozen_array(self.B, 2))
+        object.__setattr__(self, "position", tuple(int(i) for i in self.position))
+        object.__setattr__(self, "dt", None if self.dt is None else float(self.dt))
+
+    @classmethod
+    def of(cls, robot) -> "Dynamics":
+        """The dynamics of ``robot`` (a :class:`~ltlplan.world.models.Robot`)."""
+        return cls(robot.A, robot.B, robot.position, getattr(robot, "dt", None))
+
+    def to_json(self) -> dict:
+        """The plan file's ``"dynamics"`` object."""
+        out: dict[str, Any] = {"A": self.A.tolist(), "B": self.B.tolist(), "position": list(self.position)}
+        if self.dt is not None:
+            out["dt"] = self.dt
+        return out
+
+
+@dataclass(frozen=True, eq=False)
 class Plan:
     """The result of :func:`ltlplan.plan`.
 
@@ -93,7 +125,7 @@ class Plan:
     labels: tuple[frozenset[str], ...] = ()
     states: np.ndarray = field(default_factory=lambda: _frozen_array(np.zeros((0, 0)), 2))
     inputs: np.ndarray = field(default_factory=lambda: _frozen_array(np.zeros((0, 0)), 2))
-    dynamics: Mapping[str, Any] | None = None
+    dynamics: Dynamics | None = None  # a mapping with the plan file's keys is read into a Dynamics
     stats: PlanStats = field(default_factory=PlanStats)
     extra: Mapping[str, Any] = field(default_factory=dict)  # e.g. the unicycle's recovered heading
     semantics: str = "ltl"  # how the spec is read: "ltl" (infinite runs) or "ltlf" (finite runs)
@@ -103,6 +135,8 @@ class Plan:
         if self.status not in STATUSES:
             raise ValueError(f"unknown plan status {self.status!r}")
         object.__setattr__(self, "status", Status(self.status))
+        if isinstance(self.dynamics, Mapping):
+            object.__setattr__(self, "dynamics", Dynamics(**self.dynamics))
         if not isinstance(self.stats, PlanStats):
             object.__setattr__(self, "stats", PlanStats.from_dict(self.stats))
         if self.semantics not in SEMANTICS:
@@ -128,13 +162,12 @@ class Plan:
         """The workspace positions of the samples, (K+1, w)."""
         if self.dynamics is None or not len(self.states):
             return np.zeros((0, 0))
-        return self.states[:, list(self.dynamics["position"])]
+        return self.states[:, list(self.dynamics.position)]
 
     @property
     def dt(self) -> float | None:
         """The time step of the robot's model, or None when the model does not give one."""
-        dt = None if self.dynamics is None else self.dynamics.get("dt")
-        return None if dt is None else float(dt)
+        return None if self.dynamics is None else self.dynamics.dt
 
     @property
     def times(self) -> np.ndarray | None:
@@ -158,13 +191,7 @@ class Plan:
             if self.times is not None:
                 out["times"] = self.times.tolist()
         if self.dynamics is not None:
-            out["dynamics"] = {
-                "A": np.asarray(self.dynamics["A"]).tolist(),
-                "B": np.asarray(self.dynamics["B"]).tolist(),
-                "position": list(self.dynamics["position"]),
-            }
-            if self.dt is not None:
-                out["dynamics"]["dt"] = self.dt
+            out["dynamics"] = self.dynamics.to_json()
         out["stats"] = {k: _jsonable(v) for k, v in self.stats.as_dict().items()}
         out.update({k: _jsonable(v) for k, v in self.extra.items()})
         return out
@@ -240,12 +267,10 @@ def _plan_from_json(data: Any, source: str | None) -> Plan:
         A = _matrix(d["A"], "dynamics.A", fail)
         B = _matrix(d["B"], "dynamics.B", fail)
         position = [_int(p, f"dynamics.position[{i}]", fail, minimum=0) for i, p in enumerate(_list(d["position"], "dynamics.position", fail))]
-        dynamics = {"A": A, "B": B, "position": tuple(position)}
-        if "dt" in d:
-            dt = d["dt"]
-            if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
-                fail("dynamics.dt", f"must be a positive number, got {dt!r}")
-            dynamics["dt"] = float(dt)
+        dt = d.get("dt")
+        if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0)):
+            fail("dynamics.dt", f"must be a positive number, got {dt!r}")
+        dynamics = Dynamics(A, B, tuple(position), dt)
     if status != SAT:
         return Plan(status=status, spec=data["spec"], horizon=horizon, dynamics=dynamics, stats=stats, semantics=semantics, end=end)
     for key in ("loop", "cells", "labels", "states", "inputs", "dynamics"):
@@ -268,7 +293,7 @@ def _plan_from_json(data: Any, source: str | None) -> Plan:
         labels.append(frozenset(names))
     states = _matrix(data["states"], "states", fail, allow_empty=True)
     inputs = _matrix(data["inputs"], "inputs", fail, allow_empty=True)
-    n, m = dynamics["A"].shape[0], dynamics["B"].shape[1]
+    n, m = dynamics.A.shape[0], dynamics.B.shape[1]
     if states.shape != (horizon + 1, n):
         fail("states", f"must have {horizon + 1} rows of {n} numbers (horizon + 1 states), got shape {states.shape}")
     if inputs.shape != (horizon, m) and not (horizon == 0 and inputs.size == 0):
@@ -277,7 +302,7 @@ def _plan_from_json(data: Any, source: str | None) -> Plan:
         fail("cells", f"must have {horizon + 1} entries, got {len(cells)}")
     if len(labels) != horizon + 1:
         fail("labels", f"must have {horizon + 1} entries, got {len(labels)}")
-    problem = _times_problem(data["times"], horizon, dynamics.get("dt")) if "times" in data else None
+    problem = _times_problem(data["times"], horizon, dynamics.dt) if "times" in data else None
     if problem is not None:  # derived data: a hand-edited plan stays readable, its times are recomputed
         warn(f"{source or 'plan'}: {problem}; ignored (the times are recomputed as k·dt)")
     extra = {k: v for k, v in data.items() if k not in _KNOWN_KEYS}
@@ -316,7 +341,7 @@ def write_plan_csv(plan: Plan, path: str) -> None:
     """
     if not plan.found:
         raise ValueError(f"a {plan.status} plan has no trajectory to export")
-    n, m = plan.states.shape[1], np.shape(plan.dynamics["B"])[1]
+    n, m = plan.states.shape[1], plan.dynamics.B.shape[1]
     uni = plan.extra.get("unicycle") if isinstance(plan.extra.get("unicycle"), Mapping) else None
     header = ["k", "t"] + [f"x{i}" for i in range(n)] + [f"u{j}" for j in range(m)]
     if uni is not None:

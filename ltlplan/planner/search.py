@@ -39,7 +39,7 @@ from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meanin
 from ltlplan.errors import SpecError
 from ltlplan.planner import quality
 from ltlplan.planner.lemmas import LemmaStore
-from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Plan, Status
+from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import collapse, compress, retime
@@ -187,7 +187,7 @@ class _Run:
     def answer(self, status: Status, horizon: int, **kw) -> Plan:
         """A :class:`Plan` with the counts so far (the LP calls by purpose and numerical events included)."""
         lp = self.session.stats.counts() if self.session is not None else {}
-        return Plan(status=status, spec=self.spec_text, horizon=horizon, dynamics=_dynamics(self.robot),
+        return Plan(status=status, spec=self.spec_text, horizon=horizon, dynamics=Dynamics.of(self.robot),
                     stats=self.tally.freeze(lp), semantics=self.semantics, end=self.end, **kw)
 
     def unsat(self, reason: str, horizon: int) -> Plan:
@@ -432,10 +432,3 @@ def stutter_invariant(formula: Formula) -> bool:
             seen.add(id(f))
             todo.extend(f.children())
     return True
-
-
-def _dynamics(robot) -> dict:
-    d = {"A": np.asarray(robot.A), "B": np.asarray(robot.B), "position": tuple(robot.position)}
-    if getattr(robot, "dt", None) is not None:
-        d["dt"] = float(robot.dt)  # the plan's time stamps t_k = k·dt
-    return d

@@ -147,11 +147,11 @@ def verify_plan(
         return Verdict(False, f"cells and labels must have {K + 1} entries each")
     if plan.dynamics is not None:
         same = (
-            np.shape(plan.dynamics["A"]) == A.shape
-            and np.shape(plan.dynamics["B"]) == B.shape
-            and np.allclose(plan.dynamics["A"], A, rtol=0, atol=1e-12)
-            and np.allclose(plan.dynamics["B"], B, rtol=0, atol=1e-12)
-            and tuple(plan.dynamics["position"]) == tuple(robot.position)
+            np.shape(plan.dynamics.A) == A.shape
+            and np.shape(plan.dynamics.B) == B.shape
+            and np.allclose(plan.dynamics.A, A, rtol=0, atol=1e-12)
+            and np.allclose(plan.dynamics.B, B, rtol=0, atol=1e-12)
+            and plan.dynamics.position == tuple(robot.position)
         )
         if not same:
             return Verdict(False, "dynamics: the plan's (A, B, position) differ from the world's robot")

@@ -126,9 +126,9 @@ def check_plan_fits(plan, world) -> None:
     if not plan.found:
         raise AnimationError(f"the plan is {plan.status}: there is no trajectory to draw")
     robot = world.robot
-    if plan.states.shape[1] != robot.n or tuple(plan.dynamics["position"]) != tuple(robot.position):
+    if plan.states.shape[1] != robot.n or plan.dynamics.position != tuple(robot.position):
         raise AnimationError(
-            f"the plan's states have {plan.states.shape[1]} entries (positions {list(plan.dynamics['position'])}) but the"
+            f"the plan's states have {plan.states.shape[1]} entries (positions {list(plan.dynamics.position)}) but the"
             f" world's robot has {robot.n} (positions {list(robot.position)}): is it the plan's world?"
         )
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ltlplan.planner.plan import SAT, Plan
+from ltlplan.planner.plan import SAT, Dynamics, Plan
 from ltlplan.world.world import World
 
 
@@ -39,5 +39,5 @@ def plan(w: World, states, inputs, labels, *, loop=None, end="stay", spec="", ex
     r = w.robot
     return Plan(
         status=SAT, spec=spec, horizon=K, loop=loop, cells=tuple(range(K + 1)), labels=tuple(frozenset(s) for s in labels),
-        states=states, inputs=inputs, dynamics={"A": r.A, "B": r.B, "position": r.position}, extra=extra or {}, end=end,
+        states=states, inputs=inputs, dynamics=Dynamics.of(r), extra=extra or {}, end=end,
     )
