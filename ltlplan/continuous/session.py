@@ -31,6 +31,17 @@ class LpStats:
         entry[0] += 1
         entry[1] += seconds
 
+    def absorb(self, other: "LpStats") -> None:
+        """Add ``other``'s solves and events to these (a run that changed sessions keeps one count)."""
+        self.calls += other.calls
+        self.time_s += other.time_s
+        for purpose, (calls, seconds) in other.by_purpose.items():
+            entry = self.by_purpose.setdefault(purpose, [0, 0.0])
+            entry[0] += calls
+            entry[1] += seconds
+        for event, k in other.events.items():
+            self.events[event] = self.events.get(event, 0) + k
+
     def count(self, event: str) -> None:
         """Count a noteworthy event (a fallback, a disagreement)."""
         self.events[event] = self.events.get(event, 0) + 1

@@ -32,6 +32,8 @@ import numpy as np
 
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import METHODS, ContinuousProblem, LpSession, TimeLimitReached, check, explain, formulation_for
+from ltlplan.continuous.explain import full_system
+from ltlplan.continuous.lp import CandidateSolver, effort_cost
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
 from ltlplan.discrete import graph_satisfiable, make_encoder, reach_avoid_form
 from ltlplan.discrete.choose import ENCODINGS
@@ -42,7 +44,7 @@ from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
-from ltlplan.planner.timing import collapse, compress, retime
+from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, estimate, expand, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
@@ -58,6 +60,9 @@ DEFAULT_MODE = "first"
 #: The shortening of a timed plan may take max(SHORTEN_MIN_S, SHORTEN_FACTOR × the time to find it).
 SHORTEN_MIN_S = 1.0
 SHORTEN_FACTOR = 2.0
+#: The formulation race: the other LP formulation is kept when it solves the first timing candidate this
+#: many times faster than the state dimension's default (docs/design-continuous.md, "Formulations").
+RACE_SPEEDUP = 2.0
 UNSAT_GRAPH = "no run of the cell graph satisfies the formula"
 UNSAT_DYNAMICS = "the dynamics rule out every run"
 #: Chosen by measurement: docs/benchmarks.md, "Counterexample strategies".
@@ -223,6 +228,7 @@ class _Run:
                                                objective=SEARCH_OBJECTIVE[self.objective])
         # an LP cut short by the deadline raises TimeLimitReached: no verdict, no lemma
         self.session = LpSession(self.problem, deadline=self.deadline)
+        self.tally.formulation = self.problem.formulation
 
     def timing_applies(self) -> bool:
         """Whether the first mode's timing search runs: LTL, not LTLf (whose finite runs the timing does not model)."""
@@ -260,15 +266,16 @@ class _Run:
         :func:`~ltlplan.planner.timing.compress` shortens it within the time
         limit.  None when no timing was found (the exact search takes over).
         """
-        tally, problem = self.tally, self.problem
+        tally = self.tally
         admissible = self.word_check(self.letters)
         visits, loop_visit = collapse(witness.cells, witness.loop)
         shapes = []
         if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
             shapes.append(dict(loop_visit=None) if self.free_end else dict(rest=True))
         shapes.append(dict(loop_visit=loop_visit))
-        session = self.session
-        t0, calls0, verify0 = tally.elapsed(), session.stats.calls, tally.time_verify_s
+        t0, calls0, verify0 = tally.elapsed(), self.session.stats.calls, tally.time_verify_s
+        self.race_formulations(visits, shapes[0])  # the session it keeps has the race's LPs in its count
+        problem, session = self.problem, self.session
         try:
             for shape in shapes:
                 timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, session=session, **shape,
@@ -297,6 +304,40 @@ class _Run:
             tally.time_timing_s = tally.elapsed() - t0
         tally.lp_calls += session.stats.calls - calls0
         return None
+
+    def race_formulations(self, visits, shape: dict) -> None:
+        """Keep the LP formulation that solves the timing search's first candidate faster.
+
+        Which one is faster depends on the robot and the horizon, not on n
+        alone: for chains of integrators the sparse form wins at long horizons
+        (its size grows as nK, the condensed one's as K²), for random systems
+        with free internal states the condensed form wins by 7-20x at every K
+        (docs/design-continuous.md, "Formulations").  So the first candidate's
+        LP (the visits at the timing search's first guess) is solved in the
+        default form for n, then in the other with a time limit of 1 /
+        :data:`RACE_SPEEDUP` of that; the other replaces the default only when
+        it finishes within it.  Both forms hold the same LP, so what is decided
+        is the speed, never a verdict.
+        """
+        problem = self.problem
+        rest = bool(shape.get("rest"))
+        loop_visit = len(visits) - 1 if rest else shape.get("loop_visit")
+        durations = estimate(problem, visits, loop_visit)
+        if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
+            return
+        cells, loop = expand(visits, durations, loop_visit, rest=rest)
+        base = _timed_solve(problem, self.session, cells, loop)
+        other = "condensed" if problem.formulation == "sparse" else "sparse"
+        rival = dataclasses.replace(problem, formulation=other)
+        session = LpSession(rival, deadline=min(self.deadline, time.perf_counter() + base / RACE_SPEEDUP))
+        try:
+            _timed_solve(rival, session, cells, loop)
+        except TimeLimitReached:  # slower than the default by more than the factor (or the run's time is up)
+            return
+        session.stats.absorb(self.session.stats)
+        session.deadline = self.deadline
+        self.problem, self.session = rival, session
+        self.tally.formulation = other
 
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
@@ -432,3 +473,11 @@ def stutter_invariant(formula: Formula) -> bool:
             seen.add(id(f))
             todo.extend(f.children())
     return True
+
+
+def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> float:
+    """Seconds to assemble and solve the candidate's whole LP with the search's cost (recorded as ``formulation``)."""
+    t = time.perf_counter()
+    solver = CandidateSolver.of(session, cells, loop)
+    solver.solve(full_system(solver), purpose="formulation", cost=effort_cost if problem.objective == "effort" else None)
+    return time.perf_counter() - t

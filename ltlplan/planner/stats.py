@@ -31,6 +31,8 @@ class PlanStats:
       ``iterations`` (SAT models checked), ``sat_calls``, ``lp_calls``,
       ``clauses_learned``, ``verification_failures`` (feasible LPs whose
       trajectory failed exact verification, with their messages);
+      ``formulation``: the LP formulation the run solved with (``"sparse"`` or
+      ``"condensed"``: :func:`ltlplan.planner.search.plan`'s formulation race);
     * the bounds: ``lower_bound`` — every bound below it is proven to have no
       plan (0: none proven); ``first_horizon`` and ``time_first_plan_s`` — the
       bound and time of the first verified plan of the first mode's timing
@@ -51,6 +53,7 @@ class PlanStats:
     end: str | None = None
     cells: int | None = None
     edges: int | None = None
+    formulation: str | None = None
     iterations: int = 0
     sat_calls: int = 0
     lp_calls: int = 0

@@ -1,0 +1,92 @@
+"""The formulation race: the first timing candidate decides between the sparse and the condensed LP.
+
+Which form wins depends on the machine's speed, so the tests fix the default's
+time (by wrapping the timed solve) and let the rival's real solve meet or miss
+the time limit the race gives it: a default that "took" an hour always loses,
+one that "took" nothing always wins.  What must hold either way: the plan is
+the same kind of answer, verified, its stats name the formulation it used, and
+every LP of the run — the race's included — is counted once.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import ltlplan
+from ltlplan.continuous.session import LpStats
+from ltlplan.planner import search
+from ltlplan.planner.verify import verify_plan
+from ltlplan.spec import parse
+from ltlplan.world import load_world
+
+WORLDS = Path(__file__).resolve().parent.parent / "specs" / "worlds"
+OTHER = {"sparse": "condensed", "condensed": "sparse"}
+
+
+def _with_default_time(monkeypatch, seconds: float) -> list[str]:
+    """Make the race believe the default form took ``seconds``; returns the forms raced, in order."""
+    real = search._timed_solve
+    raced: list[str] = []
+
+    def timed(problem, session, cells, loop):
+        raced.append(problem.formulation)
+        took = real(problem, session, cells, loop)  # the rival's may be cut short: TimeLimitReached
+        return seconds if len(raced) == 1 else took
+
+    monkeypatch.setattr(search, "_timed_solve", timed)
+    return raced
+
+
+@pytest.mark.parametrize("world_file, spec", [("rooms.json", "G F r1 & G F r2"), ("room3d.json", "F goal")])
+@pytest.mark.parametrize("default_s, switch", [(3600.0, True), (0.0, False)])
+def test_the_rival_is_kept_only_when_it_beats_the_default_by_the_factor(monkeypatch, world_file, spec, default_s, switch):
+    world = load_world(WORLDS / world_file)
+    default = ltlplan.continuous.formulation_for(world.robot.n)
+    raced = _with_default_time(monkeypatch, default_s)
+    p = ltlplan.plan(world, spec, timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, parse(spec)).ok
+    assert raced == [default, OTHER[default]]
+    assert p.stats.formulation == (OTHER[default] if switch else default)
+    # the race's LPs are counted once, in the session the run went on with (a rival cut short has no count)
+    lp = p.stats.lp
+    assert lp["lp_calls_formulation"] == (2 if switch else 1)
+    assert p.stats.lp_calls == sum(v for k, v in lp.items() if k.startswith("lp_calls_"))
+
+
+def test_either_form_answers_the_same_mission(monkeypatch):
+    world = load_world(WORLDS / "room3d.json")
+    spec = "F goal"
+    got = {}
+    monkeypatch.setattr(search, "RACE_SPEEDUP", float("inf"))  # the rival gets no time: the forced form stays
+    for form in ("sparse", "condensed"):
+        monkeypatch.setattr(search, "formulation_for", lambda n, form=form: form)
+        p = ltlplan.plan(world, spec, timeout=60, mode="shortest")
+        assert p.stats.formulation == form
+        got[form] = p
+        assert p.status == "sat" and verify_plan(p, world, parse(spec)).ok
+    # the shortest mode's bound is the formulation's business only through speed
+    assert got["sparse"].horizon == got["condensed"].horizon
+
+
+def test_no_race_without_the_timing_search():
+    world = load_world(WORLDS / "rooms.json")
+    p = ltlplan.plan(world, "F goal", semantics="ltlf", timeout=60)
+    assert p.status == "sat"
+    assert p.stats.formulation == ltlplan.continuous.formulation_for(world.robot.n)
+    assert "lp_calls_formulation" not in p.stats.lp
+
+
+def test_stats_absorb_adds_solves_times_and_events():
+    a, b = LpStats(), LpStats()
+    a.record("check", 0.5)
+    a.count("retry_cold")
+    b.record("check", 0.25)
+    b.record("core", 1.0)
+    b.count("retry_cold")
+    b.count("time_limit_reached")
+    a.absorb(b)
+    assert (a.calls, a.time_s) == (3, 1.75)
+    assert a.by_purpose == {"check": [2, 0.75], "core": [1, 1.0]}
+    assert a.events == {"retry_cold": 2, "time_limit_reached": 1}
