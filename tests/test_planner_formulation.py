@@ -1,4 +1,4 @@
-"""The formulation race: the first timing candidate decides between the sparse and the condensed LP.
+"""The formulation race: above SPARSE_MAX_N states the first timing candidate decides between the condensed and the sparse LP.
 
 Which form wins depends on the machine's speed, so the tests fix the default's
 time (by wrapping the timed solve) and let the rival's real solve meet or miss
@@ -22,7 +22,6 @@ from ltlplan.spec import parse
 from ltlplan.world import load_world
 
 WORLDS = Path(__file__).resolve().parent.parent / "specs" / "worlds"
-OTHER = {"sparse": "condensed", "condensed": "sparse"}
 
 
 def _with_default_time(monkeypatch, seconds: float) -> list[str]:
@@ -39,20 +38,28 @@ def _with_default_time(monkeypatch, seconds: float) -> list[str]:
     return raced
 
 
-@pytest.mark.parametrize("world_file, spec", [("rooms.json", "G F r1 & G F r2"), ("room3d.json", "F goal")])
+@pytest.mark.parametrize("spec", ["F goal", "G F home & G F goal"])
 @pytest.mark.parametrize("default_s, switch", [(3600.0, True), (0.0, False)])
-def test_the_rival_is_kept_only_when_it_beats_the_default_by_the_factor(monkeypatch, world_file, spec, default_s, switch):
-    world = load_world(WORLDS / world_file)
-    default = ltlplan.continuous.formulation_for(world.robot.n)
+def test_the_sparse_rival_is_kept_only_when_it_beats_the_condensed_default_by_the_factor(monkeypatch, spec, default_s, switch):
+    world = load_world(WORLDS / "room3d.json")  # n = 6: condensed by default
+    assert ltlplan.continuous.formulation_for(world.robot.n) == "condensed"
     raced = _with_default_time(monkeypatch, default_s)
     p = ltlplan.plan(world, spec, timeout=60)
     assert p.status == "sat" and verify_plan(p, world, parse(spec)).ok
-    assert raced == [default, OTHER[default]]
-    assert p.stats.formulation == (OTHER[default] if switch else default)
+    assert raced == ["condensed", "sparse"]
+    assert p.stats.formulation == ("sparse" if switch else "condensed")
     # the race's LPs are counted once, in the session the run went on with (a rival cut short has no count)
     lp = p.stats.lp
     assert lp["lp_calls_formulation"] == (2 if switch else 1)
     assert p.stats.lp_calls == sum(v for k, v in lp.items() if k.startswith("lp_calls_"))
+
+
+def test_no_race_where_sparse_is_the_default(monkeypatch):
+    world = load_world(WORLDS / "rooms.json")  # n = 4
+    raced = _with_default_time(monkeypatch, 3600.0)
+    p = ltlplan.plan(world, "G F r1 & G F r2", timeout=60)
+    assert p.status == "sat" and p.stats.formulation == "sparse"
+    assert raced == [] and "lp_calls_formulation" not in p.stats.lp
 
 
 def test_either_form_answers_the_same_mission(monkeypatch):
@@ -70,12 +77,12 @@ def test_either_form_answers_the_same_mission(monkeypatch):
     assert got["sparse"].horizon == got["condensed"].horizon
 
 
-def test_no_race_without_the_timing_search():
-    world = load_world(WORLDS / "rooms.json")
+def test_no_race_without_the_timing_search(monkeypatch):
+    world = load_world(WORLDS / "room3d.json")
+    raced = _with_default_time(monkeypatch, 3600.0)
     p = ltlplan.plan(world, "F goal", semantics="ltlf", timeout=60)
-    assert p.status == "sat"
-    assert p.stats.formulation == ltlplan.continuous.formulation_for(world.robot.n)
-    assert "lp_calls_formulation" not in p.stats.lp
+    assert p.status == "sat" and p.stats.formulation == "condensed"
+    assert raced == [] and "lp_calls_formulation" not in p.stats.lp
 
 
 def test_stats_absorb_adds_solves_times_and_events():

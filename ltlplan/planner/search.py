@@ -60,8 +60,8 @@ DEFAULT_MODE = "first"
 #: The shortening of a timed plan may take max(SHORTEN_MIN_S, SHORTEN_FACTOR × the time to find it).
 SHORTEN_MIN_S = 1.0
 SHORTEN_FACTOR = 2.0
-#: The formulation race: the other LP formulation is kept when it solves the first timing candidate this
-#: many times faster than the state dimension's default (docs/design-continuous.md, "Formulations").
+#: The formulation race (above SPARSE_MAX_N states): the sparse LP is kept when it solves the first timing
+#: candidate this many times faster than the condensed default (docs/design-continuous.md, "Formulations").
 RACE_SPEEDUP = 2.0
 UNSAT_GRAPH = "no run of the cell graph satisfies the formula"
 UNSAT_DYNAMICS = "the dynamics rule out every run"
@@ -306,20 +306,25 @@ class _Run:
         return None
 
     def race_formulations(self, visits, shape: dict) -> None:
-        """Keep the LP formulation that solves the timing search's first candidate faster.
+        """Above :data:`~ltlplan.continuous.problem.SPARSE_MAX_N` states, keep the sparse LP if it solves the first candidate faster.
 
-        Which one is faster depends on the robot and the horizon, not on n
-        alone: for chains of integrators the sparse form wins at long horizons
-        (its size grows as nK, the condensed one's as K²), for random systems
-        with free internal states the condensed form wins by 7-20x at every K
-        (docs/design-continuous.md, "Formulations").  So the first candidate's
-        LP (the visits at the timing search's first guess) is solved in the
-        default form for n, then in the other with a time limit of 1 /
-        :data:`RACE_SPEEDUP` of that; the other replaces the default only when
-        it finishes within it.  Both forms hold the same LP, so what is decided
-        is the speed, never a verdict.
+        The condensed form is the default there, and the faster one for random
+        systems with free internal states (7-20x at every horizon), but for
+        chains of integrators the sparse form wins at long horizons (its size
+        grows as nK, the condensed one's as K²): the 3D double integrator at
+        dt 0.1, 3.3x (docs/design-continuous.md, "Formulations").  So the
+        first candidate's LP (the visits at the timing search's first guess)
+        is solved condensed, then sparse with a time limit of 1 /
+        :data:`RACE_SPEEDUP` of that; the sparse form replaces the condensed
+        one when it finishes within it.  Both hold the same LP: the race
+        decides the speed, never a verdict.  Up to SPARSE_MAX_N the sparse form
+        is the default and was measured as fast or faster at every horizon;
+        there is no race (the condensed rival's assembly, K² dense entries,
+        would be paid before its solve could be cut short).
         """
         problem = self.problem
+        if problem.formulation != "condensed":
+            return
         rest = bool(shape.get("rest"))
         loop_visit = len(visits) - 1 if rest else shape.get("loop_visit")
         durations = estimate(problem, visits, loop_visit)
@@ -327,8 +332,7 @@ class _Run:
             return
         cells, loop = expand(visits, durations, loop_visit, rest=rest)
         base = _timed_solve(problem, self.session, cells, loop)
-        other = "condensed" if problem.formulation == "sparse" else "sparse"
-        rival = dataclasses.replace(problem, formulation=other)
+        rival = dataclasses.replace(problem, formulation="sparse")
         session = LpSession(rival, deadline=min(self.deadline, time.perf_counter() + base / RACE_SPEEDUP))
         try:
             _timed_solve(rival, session, cells, loop)
@@ -337,7 +341,7 @@ class _Run:
         session.stats.absorb(self.session.stats)
         session.deadline = self.deadline
         self.problem, self.session = rival, session
-        self.tally.formulation = other
+        self.tally.formulation = rival.formulation
 
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
