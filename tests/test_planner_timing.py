@@ -320,3 +320,56 @@ def test_a_timing_whose_word_breaks_the_formula_is_never_returned():
     assert p.status == "sat" and verify_plan(p, world, formula).ok
     runs = [sum(1 for _ in g) for k, g in itertools.groupby(p.labels) if "goal" in k]
     assert max(runs) == 1
+
+
+def test_next_depth_counts_nested_x():
+    from ltlplan.planner.search import next_depth, stutter_invariant
+
+    for text, depth in [("F goal", 0), ("X a", 1), ("G(a -> X !a)", 1), ("X X a | X b", 2), ("F(a & X(b U X X c))", 3),
+                        ("G F a & G(b -> X X X b)", 3)]:
+        assert next_depth(parse(text)) == depth
+        assert stutter_invariant(parse(text)) == (depth == 0)
+
+
+@pytest.mark.parametrize("dt", [1.0, 0.5])
+def test_a_visit_the_word_keeps_short_is_fixed_and_the_timing_search_still_answers(dt):
+    # G(door -> X !door): the door is crossed in one sample.  The timing search's first guess lingers there,
+    # which the word check refuses; the guide fixes the door's visit at the witness's one sample and lets
+    # the others grow (the stuttering principle), so the first mode answers from the timing search.
+    import ltlplan
+    from benchmarks.sampling import world_with_dt
+    from ltlplan.planner import verify_plan
+
+    world = world_with_dt(ROOMS, dt)
+    formula = parse("G F r1 & G F r2 & G (door -> X !door)")
+    p = ltlplan.plan(world, formula, timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, formula).ok
+    assert p.stats.first_horizon is not None and p.stats.iterations == 0  # the timing search's plan, no SAT search
+    door_runs = [sum(1 for _ in g) for k, g in itertools.groupby(p.labels) if "door" in k]
+    assert door_runs and max(door_runs) == 1
+
+
+def test_the_guide_only_steps_in_when_the_estimate_breaks_the_word():
+    import ltlplan.planner.search as search
+    from ltlplan.world import load_world
+
+    world = load_world(ROOMS)
+    for spec, guided in [("G F r1 & G F r2 & G (door -> X !door)", True), ("G F r1 & G F r2 & G (r1 -> X F r2)", False)]:
+        run = search._Run(world, spec, mode="first", timeout=30, free_end=False, samples_only=False, semantics="ltl",
+                          objective="effort", graph=None)
+        run.build_problem()
+        witness = run.witness()
+        visits, loop_visit = T.collapse(witness.cells, witness.loop)
+        shape = dict(loop_visit=loop_visit)
+        admissible = run.word_check(run.letters)
+        guide = run.duration_guide(witness, visits, shape, admissible)
+        assert bool(guide) == guided
+        if guided:
+            d, fixed = guide["durations"], guide["fixed"]
+            assert admissible(*T.expand(visits, d, loop_visit))  # the first guess's word satisfies the formula
+            assert fixed and all(d[i] == x and x <= search.next_depth(run.formula) for i, x in fixed.items())
+            door = {c for c in range(len(run.cells)) if "door" in run.labels[c]}
+            assert {i for i, v in enumerate(visits) if v in door} <= set(fixed)
+            # lengthening any free visit keeps the word (blocks of N + 1 samples or more are all alike)
+            for i in set(range(len(d))) - set(fixed):
+                assert admissible(*T.expand(visits, d[:i] + (d[i] + 3,) + d[i + 1:], loop_visit))

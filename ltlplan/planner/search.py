@@ -278,8 +278,9 @@ class _Run:
         problem, session = self.problem, self.session
         try:
             for shape in shapes:
+                guide = {} if admissible is None else self.duration_guide(witness, visits, shape, admissible)
                 timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, session=session, **shape,
-                                **({} if max_horizon is None else {"max_total": max_horizon + 1}))
+                                **guide, **({} if max_horizon is None else {"max_total": max_horizon + 1}))
                 if timing is None:
                     continue
                 tally.time_first_plan_s = found_in = tally.elapsed()
@@ -304,6 +305,44 @@ class _Run:
             tally.time_timing_s = tally.elapsed() - t0
         tally.lp_calls += session.stats.calls - calls0
         return None
+
+    def duration_guide(self, witness, visits, shape: dict, admissible) -> dict:
+        """First durations and fixed visits for a formula with ``X`` whose word the timing search's own guess breaks.
+
+        A formula whose ``X`` are nested at most N deep cannot tell a block of
+        one letter repeated N + 1 times from a longer one (the stuttering
+        principle; Kučera and Strejček, 2005), so a visit that lasts N + 1
+        samples may be lengthened freely by the repairs.  The product's witness
+        lasso satisfies the formula with its own block lengths; from them, each
+        visit in turn is made long (``max(estimate, N + 1)``) unless that breaks
+        the word, and the visits that must stay short are fixed at the
+        witness's length (``G(door -> X !door)``: the door is crossed in one
+        sample).  Every candidate is still word-checked.  ``{}`` (the search
+        starts from :func:`~ltlplan.planner.timing.estimate`) when the
+        estimate's word is admissible or the witness's blocks do not line up
+        with the visits.
+        """
+        loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
+        lv = len(visits) - 1 if rest else loop_visit
+
+        def ok(d) -> bool:
+            return admissible(*expand(visits, d, loop_visit, rest=rest))
+
+        est = estimate(self.problem, visits, lv)
+        if ok(est):
+            return {}
+        runs = [len(tuple(g)) for _, g in itertools.groupby(witness.cells[:-1])]
+        if len(runs) == len(visits) + 1 and lv is not None:  # collapse merged the lap's re-entry into the loop visit
+            runs[lv] += runs.pop()
+        if len(runs) != len(visits) or not ok(runs):
+            return {}
+        long = next_depth(self.formula) + 1
+        d = list(runs)
+        for i in range(len(d)):
+            trial = d[:i] + [max(est[i], long, d[i])] + d[i + 1:]
+            if ok(trial):
+                d = trial
+        return {"durations": tuple(d), "fixed": {i: x for i, x in enumerate(d) if x < long}}
 
     def race_formulations(self, visits, shape: dict) -> None:
         """Above :data:`~ltlplan.continuous.problem.SPARSE_MAX_N` states, keep the sparse LP if it solves the first candidate faster.
@@ -468,15 +507,19 @@ class _Run:
 
 def stutter_invariant(formula: Formula) -> bool:
     """Whether ``formula`` has no ``X``: then its truth depends only on the visits, not on their durations."""
-    seen, todo = set(), [formula]
-    while todo:
-        f = todo.pop()
-        if isinstance(f, Next):
-            return False
-        if id(f) not in seen:
-            seen.add(id(f))
-            todo.extend(f.children())
-    return True
+    return next_depth(formula) == 0
+
+
+def next_depth(formula: Formula) -> int:
+    """How deep ``X`` is nested in ``formula`` (0: no ``X``)."""
+    memo: dict[int, int] = {}
+
+    def depth(f) -> int:
+        if id(f) not in memo:
+            memo[id(f)] = (1 if isinstance(f, Next) else 0) + max((depth(g) for g in f.children()), default=0)
+        return memo[id(f)]
+
+    return depth(formula)
 
 
 def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> float:
