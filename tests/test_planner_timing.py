@@ -373,3 +373,30 @@ def test_the_guide_only_steps_in_when_the_estimate_breaks_the_word():
             # lengthening any free visit keeps the word (blocks of N + 1 samples or more are all alike)
             for i in set(range(len(d))) - set(fixed):
                 assert admissible(*T.expand(visits, d[:i] + (d[i] + 3,) + d[i + 1:], loop_visit))
+
+
+def test_an_ending_that_runs_out_of_its_share_of_time_does_not_end_the_run(monkeypatch):
+    # A robot that can never come to rest would keep the at-rest timing growing until the time limit
+    # (a random system of the robustness sweep: unknown after 30 s in the timing search, the exact search
+    # never run).  Each ending gets half of the time left: here the at-rest one is made to burn its share,
+    # and the lasso ending still answers.
+    import ltlplan
+    import ltlplan.planner.search as search
+    from ltlplan.planner import verify_plan
+    from ltlplan.world import load_world
+
+    real = search.retime
+
+    def hopeless_at_rest(problem, visits, *, deadline=None, rest=False, **kw):
+        if rest:
+            while time.perf_counter() < deadline:
+                time.sleep(0.01)
+            raise TimeLimitReached("the at-rest ending's share", stage="timing")
+        return real(problem, visits, deadline=deadline, rest=rest, **kw)
+
+    monkeypatch.setattr(search, "retime", hopeless_at_rest)
+    world = load_world(ROOMS)
+    formula = parse("F goal")
+    p = ltlplan.plan(world, formula, timeout=4)
+    assert p.status == "sat" and verify_plan(p, world, formula).ok
+    assert p.stats.timing_shapes_timed_out == 1 and p.stats.first_horizon is not None  # the lasso ending's plan

@@ -60,6 +60,8 @@ DEFAULT_MODE = "first"
 #: The shortening of a timed plan may take max(SHORTEN_MIN_S, SHORTEN_FACTOR × the time to find it).
 SHORTEN_MIN_S = 1.0
 SHORTEN_FACTOR = 2.0
+#: Each ending the timing search tries (at rest, then a lasso) may take this share of the time left.
+SHAPE_SHARE = 0.5
 #: The formulation race (above SPARSE_MAX_N states): the sparse LP is kept when it solves the first timing
 #: candidate this many times faster than the condensed default (docs/design-continuous.md, "Formulations").
 RACE_SPEEDUP = 2.0
@@ -279,8 +281,18 @@ class _Run:
         try:
             for shape in shapes:
                 guide = {} if admissible is None else self.duration_guide(witness, visits, shape, admissible)
-                timing = retime(problem, visits, deadline=self.deadline, admissible=admissible, session=session, **shape,
-                                **guide, **({} if max_horizon is None else {"max_total": max_horizon + 1}))
+                # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
+                # can never come to rest) must not starve the lasso ending and the exact search.
+                share = time.perf_counter() + SHAPE_SHARE * max(0.0, self.deadline - time.perf_counter())
+                try:
+                    timing = retime(problem, visits, deadline=min(self.deadline, share), admissible=admissible,
+                                    session=session, **shape, **guide,
+                                    **({} if max_horizon is None else {"max_total": max_horizon + 1}))
+                except TimeLimitReached:
+                    if time.perf_counter() >= self.deadline:
+                        raise
+                    tally.timing_shapes_timed_out += 1
+                    continue
                 if timing is None:
                     continue
                 tally.time_first_plan_s = found_in = tally.elapsed()

@@ -36,7 +36,9 @@ class PlanStats:
     * the bounds: ``lower_bound`` — every bound below it is proven to have no
       plan (0: none proven); ``first_horizon`` and ``time_first_plan_s`` — the
       bound and time of the first verified plan of the first mode's timing
-      search (before shortening), ``timing_visits`` its cell visits;
+      search (before shortening), ``timing_visits`` its cell visits,
+      ``timing_shapes_timed_out`` the endings (at rest, lasso) it gave up on
+      when their share of the time ran out;
     * the answer's reason: ``stopped_in`` (an ``unknown``: ``"automaton"``,
       ``"sat"``, ``"lp"``, ``"timing"`` or ``"max_horizon"``),
       ``unsat_reason`` and a few ``unsat_lemmas`` in words (an ``unsat``);
@@ -65,6 +67,7 @@ class PlanStats:
     first_horizon: int | None = None
     time_first_plan_s: float | None = None
     timing_visits: int | None = None
+    timing_shapes_timed_out: int = 0
     stopped_in: str | None = None
     unsat_reason: str | None = None
     unsat_lemmas: tuple[str, ...] = ()
