@@ -332,6 +332,24 @@ def test_arc_length_and_clearance_follow_the_zoh_arc():
     assert lowest - 1e-6 <= q["min_clearance_free_space"] <= lowest + 1e-9
 
 
+_coord = st.floats(-10, 10, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(_coord, _coord, _coord), min_size=3, max_size=3), st.floats(-1.5, 2.5), st.booleans())
+def test_the_arc_length_in_closed_form_is_the_polylines_limit(points, a, cusp):
+    # With ``cusp`` the middle control point is on the line of the others: the speed passes through zero
+    # inside the piece (the robot stops and turns back), the kink where a quadrature lost accuracy.
+    c = np.array(points, float)
+    if cusp:
+        c[1] = c[0] + a * (c[2] - c[0])
+    s = np.linspace(0.0, 1.0, 400001)[:, None]
+    pts = (1 - s) ** 2 * c[0] + 2 * s * (1 - s) * c[1] + s**2 * c[2]
+    polyline = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    assert quality.piece_length(c) == pytest.approx(polyline, rel=1e-8, abs=1e-9)
+    assert quality.piece_length(c[[0, 2]]) == pytest.approx(float(np.linalg.norm(c[2] - c[0])))
+
+
 def test_3d_worlds_report_no_clearance():
     world = load_world(ROOT / "specs" / "worlds" / "room3d.json")
     p = plan(world, "F " + sorted(world.regions)[0], mode="first", timeout=30)

@@ -34,6 +34,7 @@ keep the result only if it verifies too, and put the measures in the stats.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -68,14 +69,34 @@ def pieces(plan, robot) -> list[np.ndarray]:
 
 
 def piece_length(ctrl: np.ndarray) -> float:
-    """The length of a chord or quadratic Bézier piece: :math:`\\int_0^1 |\\gamma'(s)| ds`."""
+    """The length of a chord or quadratic Bézier piece: :math:`\\int_0^1 |\\gamma'(s)| ds`, in closed form.
+
+    For the arc :math:`\\gamma'(s) = d_0 + s e` with :math:`d_0 = 2(b_1 - b_0)`,
+    :math:`e = 2(b_2 - 2 b_1 + b_0)`, so with :math:`k = |e|`, :math:`s^* = -d_0 \\cdot e / k^2`
+    and :math:`h = |d_0 + s^* e|` (the speed's minimum over the line),
+    :math:`|\\gamma'(s)| = \\sqrt{k^2 u^2 + h^2}` with :math:`u = s - s^*`, whose antiderivative is
+    :math:`G(u) = \\tfrac12 (u \\sqrt{k^2u^2 + h^2} + (h^2/k) \\operatorname{asinh}(k u / h))`
+    (:math:`\\tfrac12 k u |u|` when h = 0: the robot stops and turns back inside the piece,
+    where a quadrature loses accuracy at the kink).  The length is
+    :math:`G(1 - s^*) - G(-s^*)`.
+    """
     if len(ctrl) == 2:
         return float(np.linalg.norm(ctrl[1] - ctrl[0]))
-    from scipy.integrate import quad
+    d0 = 2 * (ctrl[1] - ctrl[0])
+    e = 2 * (ctrl[2] - 2 * ctrl[1] + ctrl[0])
+    k2 = float(e @ e)
+    if k2 <= 1e-30 * max(1.0, float(d0 @ d0)):  # a straight piece at constant speed
+        return float(np.linalg.norm(d0 + 0.5 * e))
+    k = math.sqrt(k2)
+    s_star = -float(d0 @ e) / k2
+    h = float(np.linalg.norm(d0 + s_star * e))
 
-    d0, d1 = 2 * (ctrl[1] - ctrl[0]), 2 * (ctrl[2] - ctrl[1])  # γ'(s) = (1 - s) d0 + s d1
-    value, _ = quad(lambda s: float(np.linalg.norm((1 - s) * d0 + s * d1)), 0.0, 1.0, epsabs=1e-12, epsrel=1e-10, limit=200)
-    return float(value)
+    def G(u: float) -> float:
+        if h <= 1e-15 * k:
+            return 0.5 * k * u * abs(u)
+        return 0.5 * (u * math.sqrt(k2 * u * u + h * h) + h * h / k * math.asinh(k * u / h))
+
+    return float(G(1.0 - s_star) - G(-s_star))
 
 
 def _polyline(ctrl: np.ndarray, tol: float) -> tuple[np.ndarray, float]:
