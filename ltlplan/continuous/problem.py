@@ -10,6 +10,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ltlplan.abstraction.cells import Cell
 from ltlplan.abstraction.graph import CellGraph
+from ltlplan.continuous.contact import contact_rows
 from ltlplan.continuous.dynamics import LpArrays, as_robot
 from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
 from ltlplan.errors import warn
@@ -199,7 +200,10 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
     changes nothing a formula can see, and a sample may lie on it.  Otherwise
     (F lies on an obstacle, the workspace's boundary, or where a label changes)
     it is real.  Decided by measure: the shared facets of same-label neighbours
-    on F's hyperplane (the abstraction's edge ``measure``) must add up to F's.
+    on F's hyperplane (the abstraction's edge ``measure``) must add up to F's;
+    and F is real all the same when the boundary touches it at a point where
+    those neighbours meet (an obstacle's vertex wedged between them:
+    :mod:`ltlplan.continuous.contact`).
     """
     keep = None if atoms is None else frozenset(atoms)
 
@@ -221,7 +225,8 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
             face = _face_measure(c, int(k), tol)
             real[k] = not (face > 0 and shared[i][k] >= face * (1 - 1e-9))
         out.append(real)
-    return tuple(out)
+    # a shared face that the free space's (or a label's) boundary touches at a point is real too
+    return contact_rows(cells, out, atoms, tol=tol)
 
 
 def _hyperplane_neighbours(cells: tuple[Cell, ...], scale: float) -> list[tuple[int, int]]:
