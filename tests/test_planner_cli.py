@@ -227,3 +227,16 @@ def test_verify_bad_plan_file_exits_2(files, tmp_path, capsys):
     bad.write_text(json.dumps({"status": "sat", "spec": "F goal", "horizon": 2}))
     assert main(["verify", str(bad), "--world", str(world), "--spec", str(spec)]) == 2
     assert "loop: missing" in capsys.readouterr().err
+
+
+def test_an_unknown_whose_endings_ran_out_of_time_suggests_the_free_end():
+    from ltlplan.cli.run import format_plan
+    from ltlplan.planner import Plan, PlanStats
+
+    def report(end, timed_out):
+        stats = PlanStats(stopped_in="lp", timing_shapes_timed_out=timed_out)
+        return format_plan(Plan(status="unknown", spec="F a", horizon=43, stats=stats, end=end))
+
+    assert "stopped: the time limit (in an LP) at bound 43" in report("stay", 1)
+    assert "--free-end" in report("stay", 1)
+    assert "--free-end" not in report("stay", 0) and "--free-end" not in report("free", 1)

@@ -122,6 +122,10 @@ def format_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
         where = {"time": "the time limit", "lp": "the time limit (in an LP)", "sat": "the time limit (in a SAT call)", "timing": "the time limit (choosing the durations)",
                  "automaton": "the time limit (building the automaton)", "max_horizon": "the bound limit --max-horizon"}
         lines.append(f"stopped: {where.get(s.stopped_in, s.stopped_in or '?')} at bound {p.horizon}")
+        if s.timing_shapes_timed_out and p.end == "stay":
+            lines.append("note: no timing of the visits ended where the robot can stay within its share of the time; "
+                         "a robot that cannot come to rest again once it moves has no such plan (--free-end drops "
+                         "the requirement)")
     if p.status == SAT:
         lines.append("cells:")
         for t, (c, labels) in enumerate(zip(p.cells, p.labels)):
