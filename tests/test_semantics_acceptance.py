@@ -318,3 +318,26 @@ def test_a_cell_thinner_than_one_step_is_the_documented_limit():
     assert ltlplan.plan(World.from_dict(striped), formula, free_end=True, mode="shortest", timeout=5).status != "sat"
     # Without the strip the same robot plans at once: the strip alone is what the planner cannot cross.
     assert ltlplan.plan(World.from_dict(corridor), formula, free_end=True, mode="shortest", timeout=5).status == "sat"
+
+
+@pytest.mark.parametrize("name", sorted(NO_PLAN))
+def test_a_candidate_set_aside_without_a_proof_forbids_unsat(name, monkeypatch):
+    # The exact search sets aside, unproven, a candidate whose LP HiGHS cannot decide (SolverError after
+    # every fallback) or whose trajectory fails verification.  Then "every run is ruled out" is no longer
+    # proven: the answer must be unknown ("unproven"), never unsat, and nothing may raise.
+    import ltlplan.planner.search as search
+    from ltlplan.errors import SolverError
+
+    real, calls = search.check, []
+
+    def undecided_first(problem, cells, loop=None, *, session=None):
+        calls.append(1)
+        if len(calls) == 1:
+            raise SolverError("HiGHS could not decide the LP: Empty")
+        return real(problem, cells, loop, session=session)
+
+    monkeypatch.setattr(search, "check", undecided_first)
+    world = World.from_dict(NO_PLAN[name][0])
+    result = ltlplan.plan(world, "F goal", timeout=20, mode="shortest")
+    assert result.status == "unknown" and result.stats.stopped_in == "unproven"
+    assert result.stats.undecided_candidates == 1

@@ -38,7 +38,7 @@ from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_O
 from ltlplan.discrete import graph_satisfiable, make_encoder, reach_avoid_form
 from ltlplan.discrete.choose import ENCODINGS
 from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
-from ltlplan.errors import SpecError
+from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
@@ -293,6 +293,8 @@ class _Run:
                         raise
                     tally.timing_shapes_timed_out += 1
                     continue
+                except SolverError:  # an LP HiGHS could not decide: this ending gives up, like any other
+                    continue
                 if timing is None:
                     continue
                 tally.time_first_plan_s = found_in = tally.elapsed()
@@ -382,12 +384,15 @@ class _Run:
         if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
             return
         cells, loop = expand(visits, durations, loop_visit, rest=rest)
-        base = _timed_solve(problem, self.session, cells, loop)
+        try:
+            base = _timed_solve(problem, self.session, cells, loop)
+        except SolverError:  # the retime that follows meets the same LP and gives up: no race to run
+            return
         rival = dataclasses.replace(problem, formulation="sparse")
         session = LpSession(rival, deadline=min(self.deadline, time.perf_counter() + base / RACE_SPEEDUP))
         try:
             _timed_solve(rival, session, cells, loop)
-        except TimeLimitReached:  # slower than the default by more than the factor (or the run's time is up)
+        except (TimeLimitReached, SolverError):  # slower than the default by more than the factor, or undecided
             return
         session.stats.absorb(self.session.stats)
         session.deadline = self.deadline
@@ -429,7 +434,11 @@ class _Run:
                     tally.sat_calls += 1
                     if not longer:
                         # No path of any bound > K satisfies the permanent clauses, and none of a bound <= K
-                        # had a feasible model: with sound lemmas, no plan exists at all.
+                        # had a feasible model: with sound lemmas, no plan exists at all — unless some
+                        # candidate was set aside without a proof (blocked after a failed verification or an
+                        # undecided LP): then nothing is proven.
+                        if tally.verification_failures or tally.undecided_candidates:
+                            return self.stopped("unproven", K)
                         tally.unsat_lemmas = store.describe(self.cells)
                         return self.unsat(UNSAT_DYNAMICS if store.count else UNSAT_GRAPH, K)
         except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
@@ -452,22 +461,30 @@ class _Run:
             if cand is None:
                 return None
             t = tally.elapsed()
-            result = check(problem, cand.cells, cand.loop, session=self.session)
-            tally.lp_calls += 1
-            tally.time_lp_s += tally.elapsed() - t
-            if result.feasible:
-                found = self.verified(cand.cells, cand.loop, result)
-                if found is not None:
-                    return found
-                # A feasible LP whose trajectory fails exact verification is a numerical
-                # defect; never report it, exclude just this candidate and go on.
+            calls0 = self.session.stats.calls
+            try:
+                result = check(problem, cand.cells, cand.loop, session=self.session)
+                if result.feasible:
+                    found = self.verified(cand.cells, cand.loop, result)
+                    if found is not None:
+                        return found
+                    # A feasible LP whose trajectory fails exact verification is a numerical
+                    # defect; never report it, exclude just this candidate and go on.
+                    lemmas = None
+                else:
+                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method, session=self.session)
+            except SolverError:
+                # HiGHS decided none of its fallbacks (a strongly unstable A over a long horizon can push the
+                # matrix past its range): no verdict, so no lemma either; the candidate is set aside unproven.
+                tally.undecided_candidates += 1
+                lemmas = None
+            finally:
+                tally.lp_calls += self.session.stats.calls - calls0
+                tally.time_lp_s += tally.elapsed() - t
+            if lemmas is None:  # excluded without a proof of infeasibility: `unsat` can no longer be claimed
                 enc.block(cand)
                 tally.clauses_learned += 1
                 continue
-            t = tally.elapsed()
-            lemmas = explain(problem, cand.cells, cand.loop, method=explain_method, session=self.session)
-            tally.lp_calls += lemmas.lp_calls
-            tally.time_lp_s += tally.elapsed() - t
             for lemma in lemmas:
                 tally.clauses_learned += store.learn(enc, lemma, K)
 

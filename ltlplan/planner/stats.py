@@ -30,7 +30,10 @@ class PlanStats:
       or ``"free"``), the abstraction's ``cells`` and ``edges``;
       ``iterations`` (SAT models checked), ``sat_calls``, ``lp_calls``,
       ``clauses_learned``, ``verification_failures`` (feasible LPs whose
-      trajectory failed exact verification, with their messages);
+      trajectory failed exact verification, with their messages),
+      ``undecided_candidates`` (candidates whose LP HiGHS could not decide);
+      both kinds are set aside unproven, so a run that had any never answers
+      ``unsat`` from the dynamics (``stopped_in = "unproven"`` instead);
       ``formulation``: the LP formulation the run solved with (``"sparse"`` or
       ``"condensed"``: :func:`ltlplan.planner.search.plan`'s formulation race);
     * the bounds: ``lower_bound`` — every bound below it is proven to have no
@@ -40,7 +43,7 @@ class PlanStats:
       ``timing_shapes_timed_out`` the endings (at rest, lasso) it gave up on
       when their share of the time ran out;
     * the answer's reason: ``stopped_in`` (an ``unknown``: ``"automaton"``,
-      ``"sat"``, ``"lp"``, ``"timing"`` or ``"max_horizon"``),
+      ``"sat"``, ``"lp"``, ``"timing"``, ``"max_horizon"`` or ``"unproven"``),
       ``unsat_reason`` and a few ``unsat_lemmas`` in words (an ``unsat``);
     * seconds: ``time_abstraction_s``, ``time_automaton_s``, ``time_sat_s``,
       ``time_lp_s``, ``time_verify_s``, ``time_timing_s``, ``time_total_s``;
@@ -62,6 +65,7 @@ class PlanStats:
     clauses_learned: int = 0
     closure_lemmas_shifted: int = 0
     verification_failures: int = 0
+    undecided_candidates: int = 0
     verification_messages: tuple[str, ...] = ()
     lower_bound: int = 0
     first_horizon: int | None = None

@@ -79,6 +79,7 @@ from ltlplan.continuous.candidate import cell_ids
 from ltlplan.continuous.explain import earliest_infeasible_prefix, full_system, prefix_system
 from ltlplan.continuous.lp import CandidateSolver, ray_support
 from ltlplan.continuous.session import session_for
+from ltlplan.errors import SolverError
 
 #: Samples a timing may have at most, by default (a robot at dt 0.1 s over a long mission needs ~500).
 MAX_TOTAL = 2000
@@ -511,6 +512,8 @@ def compress(
             result = check(problem, cells, loop, session=session)
         except TimeLimitReached:
             return None
+        except SolverError:  # no verdict: this shortening is not taken (every timing returned was solved feasible)
+            return False
         if not result.feasible:
             return False
         return Timing(visits, loop_visit, tuple(d), cells, loop, result, rest=rest)
