@@ -98,6 +98,29 @@ def test_grazing_an_obstacle_corner_is_rejected_but_a_start_on_a_wall_is_allowed
     assert not v.ok and "obstacle block" in v.violation
 
 
+def test_a_start_on_a_wall_moving_along_it_may_leave_it_tangentially():
+    # x0 on the block's left face x = 4, moving up along it at 0.5 m/s: the arc x(s) = 4 - s^2/2 leaves the
+    # face quadratically, so it runs within eps of the face for a while (the robustness sweep: every plan
+    # from here was rejected, 'unknown' at the limit).  It touches the block at x0's position only.
+    w = world(BOX10, double((4, 3, 0, 0.5), u_max=1.0), obstacles=[{"name": "block", "box": [[4, 6], [0, 6]]}])
+    away = plan(w, simulate(w, [(-1, -0.5)]), [(-1, -0.5)], [set(), set()], end="free")
+    assert verify_plan(away, w, parse("true")).ok
+    # moving along the face with no input pulling away is touching it: rejected as before
+    along = plan(w, simulate(w, [(0, 0)]), [(0, 0)], [set(), set()], end="free")
+    v = verify_plan(along, w, parse("true"))
+    assert not v.ok and "obstacle block" in v.violation
+    # pulled into the face: rejected
+    into = plan(w, simulate(w, [(1, 0)]), [(1, 0)], [set(), set()], end="free")
+    assert not verify_plan(into, w, parse("true")).ok
+    # and the planner now answers from there
+    import ltlplan
+
+    goal = world(BOX10, double((4, 3, 0, 0.5), u_max=1.0), obstacles=[{"name": "o", "box": [[4, 6], [0, 6]]}],
+                 regions={"goal": {"box": [[8, 10], [8, 10]]}})
+    p = ltlplan.plan(goal, "F goal", timeout=30)
+    assert p.status == "sat" and verify_plan(p, goal, parse("F goal")).ok
+
+
 # ---------------------------------------------------------------------------- the chord is not the path
 
 

@@ -89,6 +89,25 @@ def _near_start_margins(piece: geo.Piece, p0: np.ndarray, eps: float) -> np.ndar
     return m
 
 
+def _leaves_from_start(piece: geo.Piece, ctrl: np.ndarray, p0: np.ndarray, eps: float) -> bool:
+    """Whether γ starts at x0's position on a row of ``piece`` and lies strictly outside that row for all s in (0, 1].
+
+    Along γ a row's slack is the quadratic Bézier of its control points'
+    slacks ``τ_0, τ_1, τ_2`` (a chord's middle one is their mean), so with
+    ``τ_0 ≈ 0`` it is ``2s(1-s) τ_1 + s² τ_2``: negative on (0, 1] when
+    ``τ_1 <= 0`` and ``τ_2 < 0``.  Then γ meets the (convex) piece at x0's
+    position only, which the semantics allows.  A robot that starts on a wall
+    and moves along it leaves it quadratically: within eps of the wall for a
+    while, which the interval search alone would call touching.
+    """
+    if not np.allclose(ctrl[0], p0, rtol=0.0, atol=eps):
+        return False
+    pts = ctrl if len(ctrl) == 3 else np.vstack([ctrl[0], (ctrl[0] + ctrl[-1]) / 2, ctrl[-1]])
+    tau = piece.slack(pts)  # (rows, 3); >= 0 inside
+    tiny = 1e-6 * eps  # rounding of the control points: a dip of that size is no contact
+    return bool(np.any((np.abs(tau[:, 0]) <= eps) & (tau[:, 1] <= tiny) & (tau[:, 2] < -tiny)))
+
+
 def _near(ctrl: np.ndarray, iv: geo.Interval, p0: np.ndarray, eps: float) -> bool:
     """Whether the sub-piece on iv lies within eps of p0 (its control points do; the hull then does)."""
     sub = geo.restrict(ctrl, iv.lo, iv.hi)
@@ -120,6 +139,8 @@ def piece_safety(g: WorldPieces, ctrl: np.ndarray, p0: np.ndarray, eps: float) -
         name = bl.name
         bad = []
         for piece in bl.pieces:
+            if _leaves_from_start(piece, ctrl, p0, eps):
+                continue
             ivs = geo.piece_intervals(piece, ctrl, _near_start_margins(piece, p0, eps), resolution=res)
             bad += [iv for iv in ivs if not _near(ctrl, iv, p0, eps)]
         if not bad:
