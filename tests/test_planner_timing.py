@@ -400,3 +400,29 @@ def test_an_ending_that_runs_out_of_its_share_of_time_does_not_end_the_run(monke
     p = ltlplan.plan(world, formula, timeout=4)
     assert p.status == "sat" and verify_plan(p, world, formula).ok
     assert p.stats.timing_shapes_timed_out == 1 and p.stats.first_horizon is not None  # the lasso ending's plan
+
+
+def test_a_lasso_is_also_timed_with_one_lap_unrolled(monkeypatch):
+    # When the lasso ending fails (its closure falls in the first visits, where x0 pins the state), the same
+    # infinite word with one lap unrolled is timed: visits v_0..v_m v_j..v_m with the loop at the second v_j.
+    import ltlplan
+    import ltlplan.planner.search as search
+    from ltlplan.planner import verify_plan
+    from ltlplan.world import load_world
+
+    real, calls = search.retime, []
+
+    def only_unrolled(problem, visits, *, loop_visit=None, rest=False, **kw):
+        calls.append((tuple(visits), loop_visit, rest))
+        if len(calls) == 1 or rest:
+            return None  # the witness's own lasso (and an at-rest ending) "fail"
+        return real(problem, visits, loop_visit=loop_visit, rest=rest, **kw)
+
+    monkeypatch.setattr(search, "retime", only_unrolled)
+    world = load_world(ROOMS)
+    formula = parse("G F r1 & G F r2")
+    p = ltlplan.plan(world, formula, timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, formula).ok and p.stats.first_horizon is not None
+    (v, j, _), (v2, j2, _) = calls[0], calls[1]
+    assert j is not None and v2 == v + v[j:] and j2 == len(v)
+    assert p.loop is not None and len(T.collapse(p.cells, p.loop)[0]) >= len(v)  # the prefix holds a whole lap

@@ -271,15 +271,20 @@ class _Run:
         tally = self.tally
         admissible = self.word_check(self.letters)
         visits, loop_visit = collapse(witness.cells, witness.loop)
-        shapes = []
+        shapes = []  # (visits, ending), tried in turn
         if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
-            shapes.append(dict(loop_visit=None) if self.free_end else dict(rest=True))
-        shapes.append(dict(loop_visit=loop_visit))
+            shapes.append((visits, dict(loop_visit=None) if self.free_end else dict(rest=True)))
+        shapes.append((visits, dict(loop_visit=loop_visit)))
+        if loop_visit is not None and loop_visit < len(visits) - 1:
+            # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
+            # not in the first visits, where x0 pins the state (a lap back into a start cell entered at rest:
+            # the sweep's wall gap at dt 0.1, unknown at 30 s, timed in 0.25 s this way).
+            shapes.append((visits + visits[loop_visit:], dict(loop_visit=len(visits))))
         t0, calls0, verify0 = tally.elapsed(), self.session.stats.calls, tally.time_verify_s
-        self.race_formulations(visits, shapes[0])  # the session it keeps has the race's LPs in its count
+        self.race_formulations(visits, shapes[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
         try:
-            for shape in shapes:
+            for visits, shape in shapes:
                 guide = {} if admissible is None else self.duration_guide(witness, visits, shape, admissible)
                 # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
                 # can never come to rest) must not starve the lasso ending and the exact search.
