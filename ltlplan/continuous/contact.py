@@ -92,8 +92,7 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
         active = [np.flatnonzero(np.abs(slack[starts[i]:starts[i + 1]]) <= tol) for i in holders]
         same_labels = len({labels[i] for i in holders}) == 1
         if same_labels:
-            normals = np.vstack([cells[i].A[k] for i, k in zip(holders, active) if len(k)] or [np.zeros((0, dim))])
-            dirs = _directions_2d(normals) if dim == 2 else probes
+            dirs = probes if dim == 3 else _directions_2d(np.vstack([cells[i].A[k] for i, k in zip(holders, active)]))
             covered = np.zeros(len(dirs), dtype=bool)
             for i, k in zip(holders, active):
                 inside = np.all(dirs @ cells[i].A[k].T <= 1e-12, axis=1) if len(k) else np.ones(len(dirs), bool)

@@ -44,7 +44,7 @@ from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
-from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, estimate, expand, retime
+from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, ending_visit, estimate, expand, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
@@ -284,13 +284,13 @@ class _Run:
         self.race_formulations(visits, shapes[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
         try:
-            for visits, shape in shapes:
-                guide = {} if admissible is None else self.duration_guide(witness, visits, shape, admissible)
+            for timed, shape in shapes:
+                guide = {} if admissible is None else self.duration_guide(witness, timed, shape, admissible)
                 # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
                 # can never come to rest) must not starve the lasso ending and the exact search.
                 share = time.perf_counter() + SHAPE_SHARE * max(0.0, self.deadline - time.perf_counter())
                 try:
-                    timing = retime(problem, visits, deadline=min(self.deadline, share), admissible=admissible,
+                    timing = retime(problem, timed, deadline=min(self.deadline, share), admissible=admissible,
                                     session=session, **shape, **guide,
                                     **({} if max_horizon is None else {"max_total": max_horizon + 1}))
                 except TimeLimitReached:
@@ -317,7 +317,7 @@ class _Run:
                     tally.lp_calls += session.stats.calls - calls0
                     # the LPs' time: the timing search's time without the verifications counted in time_verify_s
                     tally.time_lp_s += tally.elapsed() - t0 - (tally.time_verify_s - verify0)
-                    tally.timing_visits = len(visits)
+                    tally.timing_visits = len(timed)
                     tally.time_timing_s = tally.elapsed() - t0
                     return self.restamp(self.finish(found), timing.K)
         finally:
@@ -342,7 +342,7 @@ class _Run:
         with the visits.
         """
         loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
-        lv = len(visits) - 1 if rest else loop_visit
+        lv = ending_visit(len(visits), loop_visit, rest)
 
         def ok(d) -> bool:
             return admissible(*expand(visits, d, loop_visit, rest=rest))
@@ -383,9 +383,8 @@ class _Run:
         problem = self.problem
         if problem.formulation != "condensed":
             return
-        rest = bool(shape.get("rest"))
-        loop_visit = len(visits) - 1 if rest else shape.get("loop_visit")
-        durations = estimate(problem, visits, loop_visit)
+        loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
+        durations = estimate(problem, visits, ending_visit(len(visits), loop_visit, rest))
         if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
             return
         cells, loop = expand(visits, durations, loop_visit, rest=rest)
@@ -469,23 +468,23 @@ class _Run:
             calls0 = self.session.stats.calls
             try:
                 result = check(problem, cand.cells, cand.loop, session=self.session)
-                if result.feasible:
-                    found = self.verified(cand.cells, cand.loop, result)
-                    if found is not None:
-                        return found
-                    # A feasible LP whose trajectory fails exact verification is a numerical
-                    # defect; never report it, exclude just this candidate and go on.
-                    lemmas = None
-                else:
-                    lemmas = explain(problem, cand.cells, cand.loop, method=explain_method, session=self.session)
+                lemmas = () if result.feasible else explain(problem, cand.cells, cand.loop, method=explain_method,
+                                                            session=self.session)
             except SolverError:
                 # HiGHS decided none of its fallbacks (a strongly unstable A over a long horizon can push the
                 # matrix past its range): no verdict, so no lemma either; the candidate is set aside unproven.
                 tally.undecided_candidates += 1
-                lemmas = None
-            finally:
+                result, lemmas = None, None
+            finally:  # the LPs' count and time; the verification below is timed on its own (time_verify_s)
                 tally.lp_calls += self.session.stats.calls - calls0
                 tally.time_lp_s += tally.elapsed() - t
+            if result is not None and result.feasible:
+                found = self.verified(cand.cells, cand.loop, result)
+                if found is not None:
+                    return found
+                # A feasible LP whose trajectory fails exact verification is a numerical
+                # defect; never report it, exclude just this candidate and go on.
+                lemmas = None
             if lemmas is None:  # excluded without a proof of infeasibility: `unsat` can no longer be claimed
                 enc.block(cand)
                 tally.clauses_learned += 1

@@ -129,8 +129,8 @@ def loop_offset(durations: Sequence[int], loop_visit: int | None, rest: bool = F
     return 0 if loop_visit is None or rest else int(durations[loop_visit]) // 2
 
 
-def _ending(n_visits: int, loop_visit: int | None, rest: bool) -> int | None:
-    """``loop_visit``, checked against ``rest`` (which means the last visit)."""
+def ending_visit(n_visits: int, loop_visit: int | None, rest: bool) -> int | None:
+    """The loop visit of an ending: ``loop_visit``, checked against ``rest`` (which means the last visit)."""
     if rest:
         if loop_visit not in (None, n_visits - 1):
             raise ValueError(f"timing: rest=True ends in the last visit {n_visits - 1}, not a loop to visit {loop_visit}")
@@ -146,7 +146,7 @@ def expand(visits: Sequence[int], durations: Sequence[int], loop_visit: int | No
         raise ValueError(f"timing: {len(visits)} visits but {len(durations)} durations")
     if any(d < 1 for d in durations):
         raise ValueError(f"timing: every duration must be >= 1, got {durations}")
-    loop_visit = _ending(len(visits), loop_visit, rest)
+    loop_visit = ending_visit(len(visits), loop_visit, rest)
     cells = tuple(v for v, d in zip(visits, durations) for _ in range(d))
     if rest:
         return cells + (visits[-1],), len(cells) - 1
@@ -398,7 +398,7 @@ def retime(
         raise ValueError(f"timing: locate must be 'visit' or 'step', not {locate!r}")
     session = session_for(problem, session)
     t0, calls0 = time.perf_counter(), session.stats.calls
-    loop_visit = _ending(len(visits), loop_visit, rest)
+    loop_visit = ending_visit(len(visits), loop_visit, rest)
     visits, loop_visit, fixed = _validate(problem, visits, loop_visit, fixed)
     m = len(visits) - 1
     if durations is None:
