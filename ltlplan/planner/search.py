@@ -40,6 +40,7 @@ from ltlplan.discrete.choose import ENCODINGS
 from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
 from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
+from ltlplan.planner.coasting import prefixed_graph, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
@@ -145,6 +146,8 @@ def plan(
     if run.timing_applies():
         try:
             upper = run.timed_plan(witness, max_horizon=max_horizon)
+            if upper is None and (coasting := run.coasting_witness(witness)) is not None:
+                upper = run.timed_plan(coasting[0], max_horizon=max_horizon, momentum=coasting[1])
         except TimeLimitReached as exc:
             return run.stopped(exc.stage, 0)
         if upper is not None and mode == "first":
@@ -222,6 +225,36 @@ class _Run:
         finally:
             self.tally.time_automaton_s = self.tally.elapsed() - t
 
+    def coasting_witness(self, witness):
+        """A witness that starts with the cells the robot's quickest stop passes, and the stop's durations of them.
+
+        ``(witness, momentum)`` (see :mod:`~ltlplan.planner.coasting`), or None
+        when the start is at rest, the stop is uninformative, no run with that
+        start satisfies φ, or the witness found is ``witness`` again.
+        """
+        t = self.tally.elapsed()
+        try:
+            stop = stopping_visits(self.graph, self.robot, self.problem.arrays, self.initial,
+                                   tol=geometry_tolerance(self.world))
+            if stop is None:
+                return None
+            visits, counts = stop
+            adjacency, labels, start, cell_of = prefixed_graph(self.adjacency, self.labels, visits)
+            found = graph_satisfiable(adjacency, labels, [start], self.formula, deadline=self.deadline,
+                                      **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+        finally:
+            self.tally.time_automaton_s += self.tally.elapsed() - t
+        if found is None:
+            return None
+        cells = tuple(int(cell_of[u]) for u in found.cells)
+        if collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
+            return None
+        # The stop's durations of the visits before its last are the momentum's: the repairs, which only
+        # add time, must not lengthen them (a moving robot cannot linger).  Unknown across a bridge.
+        lead = collapse(cells)[0][:len(visits) - 1]
+        momentum = counts[:-1] if min(counts[:-1]) >= 1 and lead == visits[:-1] else ()
+        return dataclasses.replace(found, cells=cells), momentum
+
     def build_problem(self) -> None:
         """CON-PLAN's problem: the transition rows of every adjacent pair, the margin on the formula's faces."""
         n = np.asarray(self.robot.A).shape[0]
@@ -259,7 +292,7 @@ class _Run:
 
         return admissible
 
-    def timed_plan(self, witness, *, max_horizon=None) -> Plan | None:
+    def timed_plan(self, witness, *, max_horizon=None, momentum: tuple[int, ...] = ()) -> Plan | None:
         """The witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
 
         For a formula without ``X`` every timing of the visits of the product's
@@ -286,6 +319,11 @@ class _Run:
         try:
             for timed, shape in shapes:
                 guide = {} if admissible is None else self.duration_guide(witness, timed, shape, admissible)
+                if momentum:  # the first visits' durations are the moving start's (coasting_witness)
+                    d = list(guide.get("durations") or estimate(problem, timed, ending_visit(
+                        len(timed), shape.get("loop_visit"), bool(shape.get("rest")))))
+                    d[:len(momentum)] = momentum
+                    guide = {"durations": tuple(d), "fixed": {**guide.get("fixed", {}), **dict(enumerate(momentum))}}
                 # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
                 # can never come to rest) must not starve the lasso ending and the exact search.
                 share = time.perf_counter() + SHAPE_SHARE * max(0.0, self.deadline - time.perf_counter())

@@ -1,0 +1,169 @@
+"""Where a moving start carries the robot: the cells of its quickest stop, a prefix for the witness.
+
+A robot that starts moving (x̄ is no equilibrium) cannot begin with every run
+of the cell graph: its momentum carries it some way first.  The product's
+witness does not know that, and when its first moves go against the momentum
+the timing search, which changes durations and never visits, fails at once
+(the robustness sweep's fast start: x̄ = (5, 5, 2, 2) in an open 10 × 10
+world, ``G F a & G F b`` with b to the north-west; the witness heads for b,
+the robot must pass a's corner at (7, 7) first; ``unknown`` at 30 s).
+
+The quickest stop from x̄ is the smallest T for which
+
+    x_0 = x̄,  x_{t+1} = A x_t + B u_t,  |u_t|_∞ <= ū,  lower <= x_t <= upper,
+    P x_t ∈ [the free space's bounding box],  x_T = A x_T + B w,  |w|_∞ <= ū
+
+is feasible (one LP per T: doubling, then bisection; obstacles are ignored,
+so it is only a guide).  The cells its samples lie in give the visits the
+robot makes anyway; the planner then asks the product for a witness that
+starts with them (:func:`prefixed_graph`), and times and verifies it like any
+other.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import linprog
+
+#: The longest stop looked for, in samples.
+STOP_LIMIT = 512
+#: How far ahead, as a fraction of the last step, a sample on a boundary is placed (see :func:`stopping_visits`).
+LOOK_AHEAD = 1e-3
+
+
+def _stop(robot, arrays, box, T: int) -> np.ndarray | None:
+    """The states ``x_0 .. x_T`` of a stop in T steps (the LP above), or None if there is none."""
+    A, B = np.asarray(robot.A, float), np.asarray(robot.B, float)
+    n, m = B.shape
+    if T == 0:  # is x̄ an equilibrium: x̄ = A x̄ + B w?
+        res = linprog(np.zeros(m), A_eq=B, b_eq=robot.x0 - A @ robot.x0, bounds=(-robot.u_max, robot.u_max),
+                      method="highs")
+        return robot.x0[None, :] if res.status == 0 else None
+    nx, nu = (T + 1) * n, T * m
+    eye = sp.identity(n, format="csr")
+    # x_{t+1} - A x_t - B u_t = 0 for t < T, then x_T - A x_T - B w = 0
+    rows_x = sp.bmat([[sp.csr_matrix((T * n, n)), sp.identity(T * n)]]) - sp.bmat(
+        [[sp.kron(sp.identity(T), A), sp.csr_matrix((T * n, n))]])
+    rows_u = -sp.kron(sp.identity(T), B)
+    dyn = sp.bmat([[rows_x, rows_u, sp.csr_matrix((T * n, m))]])
+    rest = sp.bmat([[sp.csr_matrix((n, T * n)), eye - A, sp.csr_matrix((n, nu)), -B]])
+    start = sp.bmat([[eye, sp.csr_matrix((n, nx - n + nu + m))]])
+    A_eq = sp.vstack([dyn, rest, start]).tocsc()
+    b_eq = np.concatenate([np.zeros(T * n + n), robot.x0])
+    lo, hi = np.array(arrays.lower, float), np.array(arrays.upper, float)
+    pos = list(robot.position)
+    lo[pos], hi[pos] = np.maximum(lo[pos], box[0]), np.minimum(hi[pos], box[1])
+    x_lo, x_hi = np.tile(lo, T + 1), np.tile(hi, T + 1)
+    x_lo[:n], x_hi[:n] = robot.x0, robot.x0  # x̄ may lie outside the box's rounding: it is given
+    u = np.full(nu + m, float(robot.u_max))
+    bounds = np.column_stack([np.concatenate([x_lo, -u]), np.concatenate([x_hi, u])])
+    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in bounds]
+    res = linprog(np.zeros(nx + nu + m), A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+    return res.x[:nx].reshape(T + 1, n) if res.status == 0 else None
+
+
+def quickest_stop(robot, arrays, box, *, limit: int = STOP_LIMIT) -> np.ndarray | None:
+    """The states of a quickest stop from x̄ (shape ``(T* + 1, n)``), or None within ``limit`` steps.
+
+    T* = 0 (x̄ an equilibrium) gives one row.  Feasibility is monotone in T
+    (a stop in T steps can hold its rest with ``u = w``), so doubling then
+    bisection finds T*.
+    """
+    found = _stop(robot, arrays, box, 0)
+    if found is not None:
+        return found
+    hi = 1
+    while (found := _stop(robot, arrays, box, hi)) is None:
+        if hi >= limit:
+            return None
+        hi = min(2 * hi, limit)
+    lo = hi // 2  # infeasible (0 was tested above)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        states = _stop(robot, arrays, box, mid)
+        if states is None:
+            lo = mid
+        else:
+            hi, found = mid, states
+    return found
+
+
+def _bridge(adjacency, a: int, b: int) -> list[int] | None:
+    """A shortest path of cells from a to b without a (b included), or None."""
+    parent = {a: a}
+    queue = deque([a])
+    while queue:
+        c = queue.popleft()
+        if c == b:
+            path = [b]
+            while parent[path[-1]] != a:
+                path.append(parent[path[-1]])
+            return path[::-1]
+        for d in adjacency[c]:
+            if d not in parent:
+                parent[d] = c
+                queue.append(d)
+    return None
+
+
+def stopping_visits(graph, robot, arrays, initial, *, tol: float) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
+    """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; None if uninformative.
+
+    The first visit is in ``initial``.  None when x̄ is an equilibrium, no
+    stop exists within :data:`STOP_LIMIT`, a sample lies in no cell (an
+    obstacle), or the stop never leaves its cell.  A cell is kept while it
+    holds the samples; a sample on a boundary goes to the cell its motion
+    enters; a jump over cells (a fast robot) is bridged by a shortest path of
+    the graph, whose cells hold no sample (0 in the counts).
+    """
+    pts = np.vstack([c.vertices for c in graph.cells])
+    states = quickest_stop(robot, arrays, (pts.min(axis=0), pts.max(axis=0)))
+    if states is None or len(states) == 1:
+        return None
+    path = states[:, list(robot.position)]
+    visits: list[int] = []
+    counts: list[int] = []
+    for t, p in enumerate(path):
+        here = graph.locate(p, tol=tol)
+        if t == 0:
+            here = [c for c in here if c in set(initial)]
+        if not here:
+            return None
+        if t > 0 and len(here) > 1:
+            # a sample on a boundary (a quickest stop often ends exactly on one) counts in the cells the
+            # motion goes into: those holding a point just ahead along the last step
+            step = p - path[t - 1]
+            ahead = [c for c in graph.locate(p + LOOK_AHEAD * step, tol=tol) if c in here]
+            here = ahead or here
+        if visits and visits[-1] in here:
+            counts[-1] += 1
+            continue
+        near = [c for c in here if visits and c in graph.adjacency[visits[-1]]]
+        if visits and not near:
+            bridge = _bridge(graph.adjacency, visits[-1], here[0])
+            if bridge is None:
+                return None
+            visits += bridge[:-1]
+            counts += [0] * (len(bridge) - 1)
+        visits.append((near or here)[0])
+        counts.append(1)
+    return (tuple(visits), tuple(counts)) if len(visits) > 1 else None
+
+
+def prefixed_graph(adjacency, labels, visits):
+    """The graph whose runs start with ``visits`` and then go on in the original graph.
+
+    Returns ``(adjacency', labels', start, cell_of)``: nodes ``N .. N+m-1`` are
+    copies of ``visits[:-1]`` (m = len(visits) - 1), each leading only to the
+    next, the last to the real node ``visits[-1]``; ``start`` is node N and
+    ``cell_of`` maps every node back to its cell.  Staying put on a copy is a
+    repeated letter, as on any node.
+    """
+    N, m = len(adjacency), len(visits) - 1
+    adj = [tuple(a) for a in adjacency] + [(N + i + 1,) for i in range(m - 1)] + [(int(visits[-1]),)]
+    labs = list(labels) + [labels[v] for v in visits[:-1]]
+    cell_of = np.concatenate([np.arange(N), np.asarray(visits[:-1], dtype=int)])
+    return adj, labs, N, cell_of

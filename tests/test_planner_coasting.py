@@ -1,0 +1,112 @@
+"""A moving start: the quickest stop, the cells it passes, and the witness that starts with them."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ltlplan
+from ltlplan.abstraction import abstract
+from ltlplan.continuous.dynamics import LpArrays
+from ltlplan.planner.coasting import _stop, prefixed_graph, quickest_stop, stopping_visits
+from ltlplan.planner.timing import collapse
+from ltlplan.world.world import World
+
+
+def _world(x0, *, dt=0.2, regions=None):
+    return World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "obstacles": [],
+        "regions": regions or {"a": {"box": [[7, 9], [7, 9]]}, "b": {"box": [[1, 3], [7, 9]]}},
+        "robot": {"model": "double_integrator", "dt": dt, "x0": list(x0), "u_max": 1.0},
+    })
+
+
+BOX = (np.array([0.0, 0.0]), np.array([10.0, 10.0]))
+
+
+@pytest.mark.parametrize("v, dt", [(2.0, 0.2), (1.0, 0.5), (0.3, 0.1), (1.7, 0.25)])
+def test_quickest_stop_is_the_braking_time(v, dt):
+    """For the double integrator braking at ū = 1 the stop takes ceil(v / (ū dt)) steps, and no fewer."""
+    robot = _world([2, 2, v, 0], dt=dt).robot
+    arrays = LpArrays.of(robot)
+    states = quickest_stop(robot, arrays, BOX)
+    T = len(states) - 1
+    assert T == int(np.ceil(v / dt - 1e-9))
+    assert np.allclose(states[0], robot.x0)
+    assert np.allclose(states[-1][2:], 0, atol=1e-7)  # at rest: the double integrator's equilibria
+    for t in range(T):
+        u = np.linalg.lstsq(robot.B, states[t + 1] - robot.A @ states[t], rcond=None)[0]
+        assert np.allclose(robot.B @ u, states[t + 1] - robot.A @ states[t], atol=1e-7)
+        assert np.max(np.abs(u)) <= robot.u_max + 1e-7
+    assert _stop(robot, arrays, BOX, T - 1) is None
+
+
+def test_a_start_at_rest_has_no_stop_to_make():
+    robot = _world([5, 5, 0, 0]).robot
+    assert len(quickest_stop(robot, LpArrays.of(robot), BOX)) == 1
+    graph = abstract(_world([5, 5, 0, 0]))
+    assert stopping_visits(graph, robot, LpArrays.of(robot), [0, 1, 2, 3, 4, 5, 6], tol=1e-9) is None
+
+
+def test_a_stop_ending_on_a_corner_counts_in_the_cell_the_motion_enters():
+    """From (5, 5) at (2, 2) the stop ends exactly on a's corner (7, 7); the motion goes into a."""
+    world = _world([5, 5, 2, 2])
+    graph = abstract(world)
+    robot = world.robot
+    initial = graph.locate(robot.x0[:2])
+    visits, counts = stopping_visits(graph, robot, LpArrays.of(robot), initial, tol=1e-9)
+    assert graph.cells[visits[-1]].labels == frozenset({"a"})
+    assert visits[0] in initial and len(visits) == 2
+    assert sum(counts) == 11  # the 11 samples of the 10-step stop
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(3, 6), st.data())
+def test_runs_of_the_prefixed_graph_are_runs_of_the_graph_that_start_with_the_visits(n, data):
+    """Brute force: every path of the prefixed graph from its start maps to a path of the graph beginning with the visits."""
+    edges = data.draw(st.sets(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)).filter(lambda e: e[0] < e[1]),
+                              min_size=n - 1))
+    adjacency = [sorted({j for i, j in edges if i == c} | {i for i, j in edges if j == c}) for c in range(n)]
+    labels = [frozenset({f"p{c % 2}"}) for c in range(n)]
+    # visits: a walk of the graph without repeats of consecutive cells
+    walk = [data.draw(st.integers(0, n - 1))]
+    for _ in range(data.draw(st.integers(1, 3))):
+        if not adjacency[walk[-1]]:
+            break
+        walk.append(data.draw(st.sampled_from(adjacency[walk[-1]])))
+    if len(walk) < 2:
+        return
+    visits = tuple(walk)
+    adj, labs, start, cell_of = prefixed_graph(adjacency, labels, visits)
+    assert len(adj) == len(labs) == len(cell_of)
+    for u in range(len(adj)):
+        assert labs[u] == labels[cell_of[u]]
+    for length in range(1, 6):
+        frontier = [[start]]
+        for _ in range(length):
+            frontier = [p + [v] for p in frontier for v in (*adj[p[-1]], p[-1])]
+        for p in frontier:
+            cells = [int(cell_of[u]) for u in p]
+            assert all(b == a or b in adjacency[a] for a, b in itertools.pairwise(cells))
+            seen = collapse(cells)[0]
+            k = min(len(seen), len(visits))
+            assert seen[:k] == visits[:k]  # a prefix of the visits, then free
+            if any(u < len(adjacency) for u in p):  # left the copies: every visit was made
+                assert seen[:len(visits)] == visits
+
+
+@pytest.mark.parametrize("spec", ["G F a & G F b", "F a & F b", "F b"])
+def test_a_fast_start_whose_witness_goes_against_its_momentum_is_planned(spec):
+    """The robustness sweep's fast start: the product's witness heads for b, the robot must pass a first.
+
+    Before the coasting witness the first two ended ``unknown`` at 30 s.
+    """
+    plan = ltlplan.plan(_world([5, 5, 2, 2]), spec, timeout=60)
+    assert plan.status == "sat"
+    assert plan.stats.verification_failures == 0
+    assert np.allclose(plan.states[0], [5, 5, 2, 2])
