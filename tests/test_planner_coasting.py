@@ -110,3 +110,19 @@ def test_a_fast_start_whose_witness_goes_against_its_momentum_is_planned(spec):
     assert plan.status == "sat"
     assert plan.stats.verification_failures == 0
     assert np.allclose(plan.states[0], [5, 5, 2, 2])
+
+
+def test_a_moving_start_whose_witness_is_right_gets_the_stop_durations():
+    """The witness already leaves a the way the robot moves; only its rest-to-rest durations were wrong.
+
+    Wall-gap world, x0 = (8, 8) moving at (-1.5, -1.5): ``unknown`` at 30 s
+    before the stop's durations were fixed in the timing search.
+    """
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "obstacles": [{"box": [[4, 6], [0, 4]]}, {"box": [[4, 6], [6, 10]]}],
+        "regions": {"a": {"box": [[7, 9], [7, 9]]}, "b": {"box": [[1, 3], [7, 9]]}, "c": {"box": [[7, 9], [1, 3]]}},
+        "robot": {"model": "double_integrator", "dt": 0.2, "x0": [8, 8, -1.5, -1.5], "u_max": 1.0},
+    })
+    plan = ltlplan.plan(world, "G F c & G F b", timeout=60)
+    assert plan.status == "sat" and plan.loop is not None

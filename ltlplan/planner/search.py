@@ -230,7 +230,8 @@ class _Run:
 
         ``(witness, momentum)`` (see :mod:`~ltlplan.planner.coasting`), or None
         when the start is at rest, the stop is uninformative, no run with that
-        start satisfies φ, or the witness found is ``witness`` again.
+        start satisfies φ, or the witness found is ``witness`` again without
+        durations to fix.
         """
         t = self.tally.elapsed()
         try:
@@ -247,12 +248,12 @@ class _Run:
         if found is None:
             return None
         cells = tuple(int(cell_of[u]) for u in found.cells)
-        if collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
-            return None
         # The stop's durations of the visits before its last are the momentum's: the repairs, which only
         # add time, must not lengthen them (a moving robot cannot linger).  Unknown across a bridge.
         lead = collapse(cells)[0][:len(visits) - 1]
         momentum = counts[:-1] if min(counts[:-1]) >= 1 and lead == visits[:-1] else ()
+        if not momentum and collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
+            return None  # nothing new to time
         return dataclasses.replace(found, cells=cells), momentum
 
     def build_problem(self) -> None:
