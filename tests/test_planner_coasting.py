@@ -126,3 +126,14 @@ def test_a_moving_start_whose_witness_is_right_gets_the_stop_durations():
     })
     plan = ltlplan.plan(world, "G F c & G F b", timeout=60)
     assert plan.status == "sat" and plan.loop is not None
+
+
+def test_the_stop_search_keeps_the_deadline():
+    import time
+
+    from ltlplan.errors import TimeLimitReached
+
+    robot = _world([5, 5, 2, 2]).robot
+    with pytest.raises(TimeLimitReached) as info:
+        quickest_stop(robot, LpArrays.of(robot), BOX, deadline=time.perf_counter() - 1)
+    assert info.value.stage == "timing"

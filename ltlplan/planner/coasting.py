@@ -22,11 +22,14 @@ other.
 
 from __future__ import annotations
 
+import time
 from collections import deque
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
+
+from ltlplan.errors import TimeLimitReached
 
 #: The longest stop looked for, in samples.
 STOP_LIMIT = 512
@@ -34,13 +37,17 @@ STOP_LIMIT = 512
 LOOK_AHEAD = 1e-3
 
 
-def _stop(robot, arrays, box, T: int) -> np.ndarray | None:
-    """The states ``x_0 .. x_T`` of a stop in T steps (the LP above), or None if there is none."""
+def _stop(robot, arrays, box, T: int, time_limit: float = np.inf) -> np.ndarray | None:
+    """The states ``x_0 .. x_T`` of a stop in T steps (the LP above), or None if there is none.
+
+    None also when HiGHS gives no verdict within ``time_limit`` seconds: the stop is only a guide.
+    """
+    options = {"time_limit": float(time_limit)} if np.isfinite(time_limit) else {}
     A, B = np.asarray(robot.A, float), np.asarray(robot.B, float)
     n, m = B.shape
     if T == 0:  # is x̄ an equilibrium: x̄ = A x̄ + B w?
         res = linprog(np.zeros(m), A_eq=B, b_eq=robot.x0 - A @ robot.x0, bounds=(-robot.u_max, robot.u_max),
-                      method="highs")
+                      method="highs", options=options)
         return robot.x0[None, :] if res.status == 0 else None
     nx, nu = (T + 1) * n, T * m
     eye = sp.identity(n, format="csr")
@@ -61,29 +68,37 @@ def _stop(robot, arrays, box, T: int) -> np.ndarray | None:
     u = np.full(nu + m, float(robot.u_max))
     bounds = np.column_stack([np.concatenate([x_lo, -u]), np.concatenate([x_hi, u])])
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in bounds]
-    res = linprog(np.zeros(nx + nu + m), A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+    res = linprog(np.zeros(nx + nu + m), A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs", options=options)
     return res.x[:nx].reshape(T + 1, n) if res.status == 0 else None
 
 
-def quickest_stop(robot, arrays, box, *, limit: int = STOP_LIMIT) -> np.ndarray | None:
+def quickest_stop(robot, arrays, box, *, limit: int = STOP_LIMIT, deadline: float | None = None) -> np.ndarray | None:
     """The states of a quickest stop from x̄ (shape ``(T* + 1, n)``), or None within ``limit`` steps.
 
     T* = 0 (x̄ an equilibrium) gives one row.  Feasibility is monotone in T
     (a stop in T steps can hold its rest with ``u = w``), so doubling then
-    bisection finds T*.
+    bisection finds T*.  Raises :class:`~ltlplan.errors.TimeLimitReached`
+    (stage ``timing``) once ``deadline`` (a ``time.perf_counter()`` instant) has passed.
     """
-    found = _stop(robot, arrays, box, 0)
+    def stop(T: int) -> np.ndarray | None:
+        left = np.inf if deadline is None else deadline - time.perf_counter()
+        states = None if left <= 0 else _stop(robot, arrays, box, T, left)
+        if states is None and deadline is not None and time.perf_counter() >= deadline:  # no verdict: out of time
+            raise TimeLimitReached(stage="timing", message="the time limit was reached while looking for a stop")
+        return states
+
+    found = stop(0)
     if found is not None:
         return found
     hi = 1
-    while (found := _stop(robot, arrays, box, hi)) is None:
+    while (found := stop(hi)) is None:
         if hi >= limit:
             return None
         hi = min(2 * hi, limit)
     lo = hi // 2  # infeasible (0 was tested above)
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        states = _stop(robot, arrays, box, mid)
+        states = stop(mid)
         if states is None:
             lo = mid
         else:
@@ -109,7 +124,8 @@ def _bridge(adjacency, a: int, b: int) -> list[int] | None:
     return None
 
 
-def stopping_visits(graph, robot, arrays, initial, *, tol: float) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
+def stopping_visits(graph, robot, arrays, initial, *, tol: float,
+                    deadline: float | None = None) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
     """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; None if uninformative.
 
     The first visit is in ``initial``.  None when x̄ is an equilibrium, no
@@ -117,10 +133,11 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float) -> tuple[tuple
     obstacle), or the stop never leaves its cell.  A cell is kept while it
     holds the samples; a sample on a boundary goes to the cell its motion
     enters; a jump over cells (a fast robot) is bridged by a shortest path of
-    the graph, whose cells hold no sample (0 in the counts).
+    the graph, whose cells hold no sample (0 in the counts).  ``deadline``
+    as in :func:`quickest_stop`.
     """
     pts = np.vstack([c.vertices for c in graph.cells])
-    states = quickest_stop(robot, arrays, (pts.min(axis=0), pts.max(axis=0)))
+    states = quickest_stop(robot, arrays, (pts.min(axis=0), pts.max(axis=0)), deadline=deadline)
     if states is None or len(states) == 1:
         return None
     path = states[:, list(robot.position)]

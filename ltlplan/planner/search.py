@@ -236,7 +236,7 @@ class _Run:
         t = self.tally.elapsed()
         try:
             stop = stopping_visits(self.graph, self.robot, self.problem.arrays, self.initial,
-                                   tol=geometry_tolerance(self.world))
+                                   tol=geometry_tolerance(self.world), deadline=self.deadline)
             if stop is None:
                 return None
             visits, counts = stop
