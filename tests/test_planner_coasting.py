@@ -75,13 +75,11 @@ def test_runs_of_the_prefixed_graph_are_runs_of_the_graph_that_start_with_the_vi
     labels = [frozenset({f"p{c % 2}"}) for c in range(n)]
     # visits: a walk of the graph without repeats of consecutive cells
     walk = [data.draw(st.integers(0, n - 1))]
-    for _ in range(data.draw(st.integers(1, 3))):
+    for _ in range(data.draw(st.integers(0, 3))):
         if not adjacency[walk[-1]]:
             break
         walk.append(data.draw(st.sampled_from(adjacency[walk[-1]])))
-    if len(walk) < 2:
-        return
-    visits = tuple(walk)
+    visits = tuple(walk)  # one visit too: the run starts in that cell
     adj, labs, start, cell_of = prefixed_graph(adjacency, labels, visits)
     assert len(adj) == len(labs) == len(cell_of)
     for u in range(len(adj)):
@@ -137,3 +135,43 @@ def test_the_stop_search_keeps_the_deadline():
     with pytest.raises(TimeLimitReached) as info:
         quickest_stop(robot, LpArrays.of(robot), BOX, deadline=time.perf_counter() - 1)
     assert info.value.stage == "timing"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_start_on_an_obstacle_vertex_moving_away_starts_in_the_cell_it_moves_into(dim):
+    """x̄ on a vertex shared by three start cells, moving up: only the cell above can hold step 1.
+
+    Sweep 2's repros: ``unknown`` at 20 s before (the witness started in the
+    cell beside the wall, which the robot leaves at once), sat in < 1 s after.
+    """
+    if dim == 2:
+        world = World.from_dict({
+            "workspace": {"box": [[0, 10], [0, 10]]},
+            "obstacles": [{"name": "wall", "box": [[4, 6], [0, 8]]}],
+            "regions": {"goal": {"box": [[8, 10], [0, 2]]}, "home": {"box": [[0, 2], [0, 2]]}},
+            "robot": {"model": "double_integrator", "dt": 0.5, "x0": [6, 8, 0, 1], "u_max": 1.0},
+        })
+        spec = "F (goal & F home)"
+    else:  # sweep 2's room: the start is the top corner of box o0, moving away from it
+        world = World.from_dict({
+            "workspace": {"box": [[0, 10], [0, 10], [0, 4]]},
+            "obstacles": [{"box": [[6.758009402959364, 7.481932587582395], [2.642249955435308, 3.911456880090155],
+                                   [1.6568897705490615, 2.496688780600328]]},
+                          {"box": [[5.289700638796221, 7.22508964397627], [6.129612483717534, 7.867611843294732],
+                                   [0.8510179948099532, 2.1965562759888932]]},
+                          {"box": [[4.666683013694825, 6.5668407199721965], [5.643160255896623, 6.360652298300964],
+                                   [1.654207874049591, 4.0]]}],
+            "regions": {"a": {"box": [[8.5, 10], [8.5, 10], [0, 1.5]]}, "b": {"box": [[0, 1.5], [8.5, 10], [2.5, 4]]}},
+            "robot": {"model": "double_integrator", "dt": 0.25,
+                      "x0": [6.758009402959364, 2.642249955435308, 2.496688780600328, -0.3, 0, 0.2], "u_max": 1.0},
+        })
+        spec = "F (a & F b)"
+    graph = abstract(world)
+    robot = world.robot
+    initial = graph.locate(robot.x0[list(robot.position)])
+    assert len(initial) > 1
+    visits, _ = stopping_visits(graph, robot, LpArrays.of(robot), initial, tol=1e-9)
+    p1 = robot.A @ robot.x0  # step 1 coasting (u = 0) lies in the chosen start cell or a neighbour of it
+    assert visits[0] in graph.locate(robot.x0[list(robot.position)] + 1e-3 * (p1 - robot.x0)[list(robot.position)])
+    plan = ltlplan.plan(world, spec, timeout=60)
+    assert plan.status == "sat"

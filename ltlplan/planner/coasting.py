@@ -129,10 +129,11 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
     """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; None if uninformative.
 
     The first visit is in ``initial``.  None when x̄ is an equilibrium, no
-    stop exists within :data:`STOP_LIMIT`, a sample lies in no cell (an
-    obstacle), or the stop never leaves its cell.  A cell is kept while it
+    stop exists within :data:`STOP_LIMIT` or a sample lies in no cell (an
+    obstacle).  A cell is kept while it
     holds the samples; a sample on a boundary goes to the cell its motion
-    enters; a jump over cells (a fast robot) is bridged by a shortest path of
+    enters (x̄ on a vertex shared by several start cells: the one the robot
+    moves into); a jump over cells (a fast robot) is bridged by a shortest path of
     the graph, whose cells hold no sample (0 in the counts).  ``deadline``
     as in :func:`quickest_stop`.
     """
@@ -149,10 +150,11 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
             here = [c for c in here if c in set(initial)]
         if not here:
             return None
-        if t > 0 and len(here) > 1:
-            # a sample on a boundary (a quickest stop often ends exactly on one) counts in the cells the
-            # motion goes into: those holding a point just ahead along the last step
-            step = p - path[t - 1]
+        if len(here) > 1:
+            # a sample on a boundary (a start on a vertex; a quickest stop often ends exactly on a face)
+            # counts in the cells the motion goes into: those holding a point just ahead along the next
+            # step (the last step for the stop's last sample)
+            step = path[t + 1] - p if t + 1 < len(path) else p - path[t - 1]
             ahead = [c for c in graph.locate(p + LOOK_AHEAD * step, tol=tol) if c in here]
             here = ahead or here
         if visits and visits[-1] in here:
@@ -167,7 +169,7 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
             counts += [0] * (len(bridge) - 1)
         visits.append((near or here)[0])
         counts.append(1)
-    return (tuple(visits), tuple(counts)) if len(visits) > 1 else None
+    return tuple(visits), tuple(counts)
 
 
 def prefixed_graph(adjacency, labels, visits):
@@ -175,11 +177,13 @@ def prefixed_graph(adjacency, labels, visits):
 
     Returns ``(adjacency', labels', start, cell_of)``: nodes ``N .. N+m-1`` are
     copies of ``visits[:-1]`` (m = len(visits) - 1), each leading only to the
-    next, the last to the real node ``visits[-1]``; ``start`` is node N and
-    ``cell_of`` maps every node back to its cell.  Staying put on a copy is a
+    next, the last to the real node ``visits[-1]``; ``start`` is node N (the
+    real node of a single visit) and ``cell_of`` maps every node back to its cell.  Staying put on a copy is a
     repeated letter, as on any node.
     """
     N, m = len(adjacency), len(visits) - 1
+    if m == 0:  # one visit: the run starts in it
+        return [tuple(a) for a in adjacency], list(labels), int(visits[0]), np.arange(N)
     adj = [tuple(a) for a in adjacency] + [(N + i + 1,) for i in range(m - 1)] + [(int(visits[-1]),)]
     labs = list(labels) + [labels[v] for v in visits[:-1]]
     cell_of = np.concatenate([np.arange(N), np.asarray(visits[:-1], dtype=int)])

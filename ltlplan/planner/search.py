@@ -251,7 +251,7 @@ class _Run:
         # The stop's durations of the visits before its last are the momentum's: the repairs, which only
         # add time, must not lengthen them (a moving robot cannot linger).  Unknown across a bridge.
         lead = collapse(cells)[0][:len(visits) - 1]
-        momentum = counts[:-1] if min(counts[:-1]) >= 1 and lead == visits[:-1] else ()
+        momentum = counts[:-1] if min(counts[:-1], default=0) >= 1 and lead == visits[:-1] else ()
         if not momentum and collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
             return None  # nothing new to time
         return dataclasses.replace(found, cells=cells), momentum
