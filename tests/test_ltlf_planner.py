@@ -134,3 +134,26 @@ def test_cli_run_and_verify_ltlf(tmp_path, capsys):
     assert main(["run", str(fg), "--world", str(world), "--semantics", "ltlf", "-q"]) == 0
     assert "warning: F G b: under LTLf semantics" in capsys.readouterr().err
     assert main(["run", str(spec), "--world", str(world), "--semantics", "finite"]) == 2
+
+
+EITHER_OR = {  # robustness sweep 2: reach t1 or t2, then the goal, never the hazard; dt 0.1
+    "workspace": {"box": [[0, 10], [0, 10]]},
+    "obstacles": [{"name": "obs", "box": [[3, 5], [4, 6]]}],
+    "regions": {"t1": {"box": [[5, 7], [2, 3]]}, "t2": {"box": [[7, 8], [4.5, 5.5]]}, "goal": {"box": [[7, 8], [8, 9]]},
+                "haz": {"box": [[5.5, 6.5], [6, 7.5]]}},
+    "robot": {"model": "double_integrator", "dt": 0.1, "x0": [2, 2, 0, 0], "u_max": 1.0},
+}
+
+
+@pytest.mark.parametrize("spec", ["F ((t1 | t2) & F goal) & G !haz", "F (goal & !X 1)", "X X X (!goal U t1)"])
+def test_ltlf_missions_are_timed_like_ltl_ones(spec):
+    """The timing search also times an LTLf witness (each timing's finite word checked under LTLf).
+
+    Before, LTLf went straight to the exact search: the first spec was
+    ``unknown`` at 20 s at dt 0.1 (sat in 1 s under LTL).
+    """
+    world = World.from_dict(EITHER_OR)
+    p = plan(world, spec, timeout=60, semantics="ltlf")
+    assert p.status == SAT and p.loop is None
+    assert p.stats.first_horizon is not None  # the timing search's plan, not the exact search's
+    assert holds_ltlf(parse(spec), p.labels)

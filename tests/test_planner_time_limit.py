@@ -29,7 +29,7 @@ def test_an_lp_cut_by_the_deadline_gives_unknown(monkeypatch):
     monkeypatch.setattr(search, "explain", explain)
     # The shortest mode's exact search, whose LP the deadline cuts (the timing search is switched off: it
     # would find the plan first).
-    monkeypatch.setattr(search._Run, "timing_applies", lambda self: False)
+    monkeypatch.setattr(search._Run, "timed_plan", lambda self, *args, **kw: None)
     plan = ltlplan.plan(world, "X F goal", timeout=60, mode="shortest")
     assert plan.status == "unknown" and calls["explain"] == 3
     assert plan.stats.stopped_in == "lp"

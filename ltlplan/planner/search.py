@@ -49,6 +49,7 @@ from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, ending_visit, 
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
+from ltlplan.spec.semantics import holds_ltlf
 
 #: The counterexample methods: those of :func:`ltlplan.continuous.explain`.
 EXPLAIN_METHODS = METHODS
@@ -142,16 +143,15 @@ def plan(
     if witness is None:
         return run.unsat(UNSAT_GRAPH, 0)
     run.build_problem()
-    upper = None  # a verified plan of the timing search: the first mode's answer, the shortest mode's upper bound
-    if run.timing_applies():
-        try:
-            upper = run.timed_plan(witness, max_horizon=max_horizon)
-            if upper is None and (coasting := run.coasting_witness(witness)) is not None:
-                upper = run.timed_plan(coasting[0], max_horizon=max_horizon, momentum=coasting[1])
-        except TimeLimitReached as exc:
-            return run.stopped(exc.stage, 0)
-        if upper is not None and mode == "first":
-            return upper
+    # a verified plan of the timing search: the first mode's answer, the shortest mode's upper bound
+    try:
+        upper = run.timed_plan(witness, max_horizon=max_horizon)
+        if upper is None and (coasting := run.coasting_witness(witness)) is not None:
+            upper = run.timed_plan(coasting[0], max_horizon=max_horizon, momentum=coasting[1])
+    except TimeLimitReached as exc:
+        return run.stopped(exc.stage, 0)
+    if upper is not None and mode == "first":
+        return upper
     return run.exact_search(upper, max_horizon=max_horizon, explain_method=explain_method, encoding=encoding,
                             seed=seed, progress=progress)
 
@@ -241,8 +241,11 @@ class _Run:
                 return None
             visits, counts = stop
             adjacency, labels, start, cell_of = prefixed_graph(self.adjacency, self.labels, visits)
-            found = graph_satisfiable(adjacency, labels, [start], self.formula, deadline=self.deadline,
-                                      **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+            if self.ltlf:
+                found = graph_satisfiable_ltlf(adjacency, labels, [start], self.formula, deadline=self.deadline)
+            else:
+                found = graph_satisfiable(adjacency, labels, [start], self.formula, deadline=self.deadline,
+                                          **({} if self.start_letter is None else {"start_letter": self.start_letter}))
         finally:
             self.tally.time_automaton_s += self.tally.elapsed() - t
         if found is None:
@@ -266,12 +269,8 @@ class _Run:
         self.session = LpSession(self.problem, deadline=self.deadline)
         self.tally.formulation = self.problem.formulation
 
-    def timing_applies(self) -> bool:
-        """Whether the first mode's timing search runs: LTL, not LTLf (whose finite runs the timing does not model)."""
-        return not self.ltlf
-
     def word_check(self, letters: dict[int, frozenset[str]]):
-        """None for a formula without ``X``; else the check that a timed candidate's word satisfies it.
+        """None for an LTL formula without ``X``; else the check that a timed candidate's word satisfies it.
 
         Without ``X`` every timing of the witness's visits has the witness's
         word up to stuttering, so it satisfies the formula.  With ``X`` (many
@@ -279,14 +278,20 @@ class _Run:
         X(!a U b))``, but not all: ``G(a -> X b)``) each timing's word is
         checked with the semantics the verifier uses — on the cells' labels,
         step 0 and the forced steps with their fixed letters — before its LP.
+        Under LTLf every timing is checked (:func:`~ltlplan.spec.semantics.holds_ltlf`
+        on the finite word; a lasso is refused), ``X`` or not: the check costs
+        far less than an LP, and it keeps the finite word's end out of the
+        stuttering argument.
         """
-        if stutter_invariant(self.formula):
+        if not self.ltlf and stutter_invariant(self.formula):
             return None
-        formula, labels, free_end = self.formula, self.labels, self.free_end
+        formula, labels, free_end, ltlf = self.formula, self.labels, self.free_end, self.ltlf
 
         def admissible(cells, loop) -> bool:
             word = [letters.get(t, labels[c]) for t, c in enumerate(cells)]
             K = len(cells) - 1
+            if ltlf:
+                return loop is None and holds_ltlf(formula, word)
             if loop is not None:
                 return holds_lasso(formula, word[:K], loop)
             return holds_finite(formula, word) if free_end else holds_lasso(formula, word, K)
