@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import ltlplan
 from ltlplan.abstraction import abstract
 from ltlplan.continuous.dynamics import LpArrays
-from ltlplan.planner.coasting import _stop, prefixed_graph, quickest_stop, stopping_visits
-from ltlplan.planner.timing import collapse
+from ltlplan.planner.coasting import _stop, quickest_stop, stopping_visits
 from ltlplan.world.world import World
 
 
@@ -63,39 +58,6 @@ def test_a_stop_ending_on_a_corner_counts_in_the_cell_the_motion_enters():
     assert graph.cells[visits[-1]].labels == frozenset({"a"})
     assert visits[0] in initial and len(visits) == 2
     assert sum(counts) == 11  # the 11 samples of the 10-step stop
-
-
-@settings(max_examples=40, deadline=None)
-@given(st.integers(3, 6), st.data())
-def test_runs_of_the_prefixed_graph_are_runs_of_the_graph_that_start_with_the_visits(n, data):
-    """Brute force: every path of the prefixed graph from its start maps to a path of the graph beginning with the visits."""
-    edges = data.draw(st.sets(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)).filter(lambda e: e[0] < e[1]),
-                              min_size=n - 1))
-    adjacency = [sorted({j for i, j in edges if i == c} | {i for i, j in edges if j == c}) for c in range(n)]
-    labels = [frozenset({f"p{c % 2}"}) for c in range(n)]
-    # visits: a walk of the graph without repeats of consecutive cells
-    walk = [data.draw(st.integers(0, n - 1))]
-    for _ in range(data.draw(st.integers(0, 3))):
-        if not adjacency[walk[-1]]:
-            break
-        walk.append(data.draw(st.sampled_from(adjacency[walk[-1]])))
-    visits = tuple(walk)  # one visit too: the run starts in that cell
-    adj, labs, start, cell_of = prefixed_graph(adjacency, labels, visits)
-    assert len(adj) == len(labs) == len(cell_of)
-    for u in range(len(adj)):
-        assert labs[u] == labels[cell_of[u]]
-    for length in range(1, 6):
-        frontier = [[start]]
-        for _ in range(length):
-            frontier = [p + [v] for p in frontier for v in (*adj[p[-1]], p[-1])]
-        for p in frontier:
-            cells = [int(cell_of[u]) for u in p]
-            assert all(b == a or b in adjacency[a] for a, b in itertools.pairwise(cells))
-            seen = collapse(cells)[0]
-            k = min(len(seen), len(visits))
-            assert seen[:k] == visits[:k]  # a prefix of the visits, then free
-            if any(u < len(adjacency) for u in p):  # left the copies: every visit was made
-                assert seen[:len(visits)] == visits
 
 
 @pytest.mark.parametrize("spec", ["G F a & G F b", "F a & F b", "F b"])

@@ -16,8 +16,8 @@ The quickest stop from x̄ is the smallest T for which
 is feasible (one LP per T: doubling, then bisection; obstacles are ignored,
 so it is only a guide).  The cells its samples lie in give the visits the
 robot makes anyway; the planner then asks the product for a witness that
-starts with them (:func:`prefixed_graph`), and times and verifies it like any
-other.
+starts with them (:func:`~ltlplan.planner.witnesses.prefixed_graph`), and
+times and verifies it like any other.
 """
 
 from __future__ import annotations
@@ -170,21 +170,3 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
         visits.append((near or here)[0])
         counts.append(1)
     return tuple(visits), tuple(counts)
-
-
-def prefixed_graph(adjacency, labels, visits):
-    """The graph whose runs start with ``visits`` and then go on in the original graph.
-
-    Returns ``(adjacency', labels', start, cell_of)``: nodes ``N .. N+m-1`` are
-    copies of ``visits[:-1]`` (m = len(visits) - 1), each leading only to the
-    next, the last to the real node ``visits[-1]``; ``start`` is node N (the
-    real node of a single visit) and ``cell_of`` maps every node back to its cell.  Staying put on a copy is a
-    repeated letter, as on any node.
-    """
-    N, m = len(adjacency), len(visits) - 1
-    if m == 0:  # one visit: the run starts in it
-        return [tuple(a) for a in adjacency], list(labels), int(visits[0]), np.arange(N)
-    adj = [tuple(a) for a in adjacency] + [(N + i + 1,) for i in range(m - 1)] + [(int(visits[-1]),)]
-    labs = list(labels) + [labels[v] for v in visits[:-1]]
-    cell_of = np.concatenate([np.arange(N), np.asarray(visits[:-1], dtype=int)])
-    return adj, labs, N, cell_of

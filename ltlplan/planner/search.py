@@ -40,13 +40,14 @@ from ltlplan.discrete.choose import ENCODINGS
 from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
 from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
-from ltlplan.planner.coasting import prefixed_graph, stopping_visits
+from ltlplan.planner.coasting import stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, ending_visit, estimate, expand, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
+from ltlplan.planner.witnesses import avoiding_graph, prefixed_graph, touching
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
 from ltlplan.spec.formula import Formula, Next
 from ltlplan.spec.semantics import holds_ltlf
@@ -64,6 +65,8 @@ SHORTEN_MIN_S = 1.0
 SHORTEN_FACTOR = 2.0
 #: Each ending the timing search tries (at rest, then a lasso) may take this share of the time left.
 SHAPE_SHARE = 0.5
+#: How many times the product is searched again for a witness that touches, not crosses, its short visits.
+TOUCH_ROUNDS = 8
 #: The formulation race (above SPARSE_MAX_N states): the sparse LP is kept when it solves the first timing
 #: candidate this many times faster than the condensed default (docs/design-continuous.md, "Formulations").
 RACE_SPEEDUP = 2.0
@@ -148,6 +151,8 @@ def plan(
         upper = run.timed_plan(witness, max_horizon=max_horizon)
         if upper is None and (coasting := run.coasting_witness(witness)) is not None:
             upper = run.timed_plan(coasting[0], max_horizon=max_horizon, momentum=coasting[1])
+        if upper is None and (touching := run.touching_witness(witness)) is not None:
+            upper = run.timed_plan(touching, max_horizon=max_horizon)
     except TimeLimitReached as exc:
         return run.stopped(exc.stage, 0)
     if upper is not None and mode == "first":
@@ -240,17 +245,12 @@ class _Run:
             if stop is None:
                 return None
             visits, counts = stop
-            adjacency, labels, start, cell_of = prefixed_graph(self.adjacency, self.labels, visits)
-            if self.ltlf:
-                found = graph_satisfiable_ltlf(adjacency, labels, [start], self.formula, deadline=self.deadline)
-            else:
-                found = graph_satisfiable(adjacency, labels, [start], self.formula, deadline=self.deadline,
-                                          **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+            found = self.witness_in(*prefixed_graph(self.adjacency, self.labels, visits))
         finally:
             self.tally.time_automaton_s += self.tally.elapsed() - t
         if found is None:
             return None
-        cells = tuple(int(cell_of[u]) for u in found.cells)
+        cells = found.cells
         # The stop's durations of the visits before its last are the momentum's: the repairs, which only
         # add time, must not lengthen them (a moving robot cannot linger).  Unknown across a bridge.
         lead = collapse(cells)[0][:len(visits) - 1]
@@ -258,6 +258,64 @@ class _Run:
         if not momentum and collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
             return None  # nothing new to time
         return dataclasses.replace(found, cells=cells), momentum
+
+    def witness_in(self, adjacency, labels, starts, cell_of):
+        """The emptiness check's witness over a transformed graph (:mod:`~ltlplan.planner.witnesses`), in cells; or None."""
+        if self.ltlf:
+            found = graph_satisfiable_ltlf(adjacency, labels, starts, self.formula, deadline=self.deadline)
+        else:
+            found = graph_satisfiable(adjacency, labels, starts, self.formula, deadline=self.deadline,
+                                      **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+        return None if found is None else dataclasses.replace(found, cells=tuple(int(cell_of[u]) for u in found.cells))
+
+    def touching_witness(self, witness):
+        """A witness whose visits kept short by a formula with ``X`` are touched, not crossed; or None.
+
+        The duration guide fixes such a visit at the witness's own length (one
+        sample for ``G(p -> X !p)``); crossing a region wider than the robot
+        moves in that time is impossible, but touching it (``q p q``) is not.
+        So every pass ``q p r`` (q ≠ r) through a fixed visit is banned and the
+        product searched again (:func:`~ltlplan.planner.witnesses.avoiding_graph`),
+        until a witness has no such pass (at most :data:`TOUCH_ROUNDS`
+        searches, milliseconds each).  None for a formula the timing search
+        does not word-check, a witness without such a pass, or when no run
+        avoids the passes.
+        """
+        admissible = self.word_check(self.letters)
+        if admissible is None:
+            return None
+        banned: set[tuple[int, int, int]] = set()
+        t = self.tally.elapsed()
+        try:
+            for _ in range(TOUCH_ROUNDS):
+                passes = self.short_passes(witness, admissible)
+                if not passes:
+                    return witness if banned else None
+                banned |= passes
+                witness = self.witness_in(*avoiding_graph(self.adjacency, self.labels, self.initial, banned))
+                if witness is None:
+                    return None
+        finally:
+            self.tally.time_automaton_s += self.tally.elapsed() - t
+        return None
+
+    def short_passes(self, witness, admissible) -> set[tuple[int, int, int]]:
+        """The passes ``(q, p, r)`` through the visits of ``witness`` that its first shape's guide fixes, q and r apart.
+
+        q and r touching (a shared face or corner) may be passed in a sample
+        or two however wide p is: the robot cuts p's corner between them.
+        """
+        timed, ending = self.shapes(*collapse(witness.cells, witness.loop))[0]
+        fixed = self.duration_guide(witness, timed, ending, admissible).get("fixed", {})
+        lv = ending_visit(len(timed), ending.get("loop_visit"), bool(ending.get("rest")))
+        m = len(timed) - 1
+        tol = geometry_tolerance(self.world)
+        out = set()
+        for i in fixed:
+            nxt = timed[i + 1] if i < m else (timed[lv] if lv is not None else None)
+            if i > 0 and nxt is not None and not touching(self.cells[timed[i - 1]], self.cells[nxt], tol):
+                out.add((timed[i - 1], timed[i], nxt))
+        return out
 
     def build_problem(self) -> None:
         """CON-PLAN's problem: the transition rows of every adjacent pair, the margin on the formula's faces."""
@@ -310,15 +368,7 @@ class _Run:
         tally = self.tally
         admissible = self.word_check(self.letters)
         visits, loop_visit = collapse(witness.cells, witness.loop)
-        shapes = []  # (visits, ending), tried in turn
-        if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
-            shapes.append((visits, dict(loop_visit=None) if self.free_end else dict(rest=True)))
-        shapes.append((visits, dict(loop_visit=loop_visit)))
-        if loop_visit is not None and loop_visit < len(visits) - 1:
-            # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
-            # not in the first visits, where x0 pins the state (a lap back into a start cell entered at rest:
-            # the sweep's wall gap at dt 0.1, unknown at 30 s, timed in 0.25 s this way).
-            shapes.append((visits + visits[loop_visit:], dict(loop_visit=len(visits))))
+        shapes = self.shapes(visits, loop_visit)
         t0, calls0, verify0 = tally.elapsed(), self.session.stats.calls, tally.time_verify_s
         self.race_formulations(visits, shapes[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
@@ -368,6 +418,19 @@ class _Run:
             tally.time_timing_s = tally.elapsed() - t0
         tally.lp_calls += session.stats.calls - calls0
         return None
+
+    def shapes(self, visits, loop_visit) -> list[tuple[tuple[int, ...], dict]]:
+        """The (visits, ending) pairs the timing search tries in turn for a witness's visits."""
+        shapes = []
+        if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
+            shapes.append((visits, dict(loop_visit=None) if self.free_end else dict(rest=True)))
+        shapes.append((visits, dict(loop_visit=loop_visit)))
+        if loop_visit is not None and loop_visit < len(visits) - 1:
+            # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
+            # not in the first visits, where x0 pins the state (a lap back into a start cell entered at rest:
+            # the sweep's wall gap at dt 0.1, unknown at 30 s, timed in 0.25 s this way).
+            shapes.append((visits + visits[loop_visit:], dict(loop_visit=len(visits))))
+        return shapes
 
     def duration_guide(self, witness, visits, shape: dict, admissible) -> dict:
         """First durations and fixed visits for a formula with ``X`` whose word the timing search's own guess breaks.
