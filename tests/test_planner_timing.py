@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from ltlplan import plan as ltlplan_plan
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, check, formulation_for
 from ltlplan.discrete import graph_satisfiable
@@ -426,3 +427,22 @@ def test_a_lasso_is_also_timed_with_one_lap_unrolled(monkeypatch):
     (v, j, _), (v2, j2, _) = calls[0], calls[1]
     assert j is not None and v2 == v + v[j:] and j2 == len(v)
     assert p.loop is not None and len(T.collapse(p.cells, p.loop)[0]) >= len(v)  # the prefix holds a whole lap
+
+
+@pytest.mark.parametrize("spec", ["G !d", "F a & G !d", "F G a"])
+def test_a_free_end_timing_is_word_checked_under_the_finite_semantics(spec):
+    """No finite run satisfies these under the pessimistic semantics: the timing search must not offer one.
+
+    Before, the at-rest witness was timed as a finite run, which the verifier
+    refused (a verification failure on every such run, sweep 2); now the lasso
+    ending is timed directly.
+    """
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]}, "obstacles": [],
+        "regions": {"a": {"box": [[7, 9], [7, 9]]}, "d": {"box": [[1, 3], [7, 9]]}},
+        "robot": {"model": "double_integrator", "dt": 0.5, "x0": [5, 5, 0, 0], "u_max": 1.0},
+    })
+    plan = ltlplan_plan(world, spec, timeout=60, free_end=True)
+    assert plan.status == "sat" and plan.loop is not None
+    assert plan.stats.verification_failures == 0
+    assert plan.stats.first_horizon is not None

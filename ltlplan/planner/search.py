@@ -339,9 +339,12 @@ class _Run:
         Under LTLf every timing is checked (:func:`~ltlplan.spec.semantics.holds_ltlf`
         on the finite word; a lasso is refused), ``X`` or not: the check costs
         far less than an LP, and it keeps the finite word's end out of the
-        stuttering argument.
+        stuttering argument.  So it is with a free end: a finite run is read
+        with the pessimistic semantics, which the witness's lasso need not
+        satisfy (``G !d``: no finite run does; before this check the
+        verifier refused the timed plan, counted as a verification failure).
         """
-        if not self.ltlf and stutter_invariant(self.formula):
+        if not self.ltlf and not self.free_end and stutter_invariant(self.formula):
             return None
         formula, labels, free_end, ltlf = self.formula, self.labels, self.free_end, self.ltlf
 
