@@ -80,7 +80,8 @@ def test_either_form_answers_the_same_mission(monkeypatch):
 def test_no_race_without_the_timing_search(monkeypatch):
     world = load_world(WORLDS / "room3d.json")
     raced = _with_default_time(monkeypatch, 3600.0)
-    p = ltlplan.plan(world, "F goal", semantics="ltlf", timeout=60)
+    monkeypatch.setattr(search._Run, "timed_plan", lambda self, *args, **kw: None)  # the exact search alone
+    p = ltlplan.plan(world, "F goal", timeout=60)
     assert p.status == "sat" and p.stats.formulation == "condensed"
     assert raced == [] and "lp_calls_formulation" not in p.stats.lp
 
