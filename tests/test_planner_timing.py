@@ -264,7 +264,7 @@ def test_expand_realises_the_visit_word_and_collapse_inverts_it(run):
     assert len(lap) == sum(durations[j:])
 
 
-# -- formulas with X: the timing search with the word check (ltlplan.planner.search._Run.word_check)
+# -- formulas with X: the timing search with the word check (ltlplan.planner.witnesses.word_check)
 
 
 def test_the_word_check_follows_the_semantics_of_a_formula_with_x():
@@ -275,10 +275,10 @@ def test_the_word_check_follows_the_semantics_of_a_formula_with_x():
     run = search._Run(world, "F goal & G(goal -> X !goal)", mode="first", timeout=30, free_end=False,
                       samples_only=False, semantics="ltl", objective="effort", graph=None)
     assert search._Run(world, "F goal", mode="first", timeout=30, free_end=False, samples_only=False,
-                       semantics="ltl", objective="effort", graph=None).word_check({}) is None  # no X: no check
+                       semantics="ltl", objective="effort", graph=None).word_check() is None  # no X: no check
     goal = next(i for i, c in enumerate(run.cells) if "goal" in c.labels)
     other = next(i for i, c in enumerate(run.cells) if "goal" not in c.labels)
-    admissible = run.word_check({})
+    admissible = run.word_check()
     f = run.formula
     for cells, loop in [((other, goal, other, other), 2), ((other, goal, goal, other, other), 3),
                         ((other, goal, other), None), ((other, other, goal), None)]:
@@ -289,10 +289,13 @@ def test_the_word_check_follows_the_semantics_of_a_formula_with_x():
     assert admissible((other, goal, other, other), 2) and not admissible((other, goal, goal, other, other), 3)
     assert not admissible((other, other, goal), None)  # staying in goal forever repeats goal
     free = search._Run(world, "F goal & G(goal -> X !goal)", mode="first", timeout=30, free_end=True,
-                       samples_only=False, semantics="ltl", objective="effort", graph=None).word_check({})
+                       samples_only=False, semantics="ltl", objective="effort", graph=None).word_check()
     assert free((other, other, goal), None) == holds_finite(f, [run.cells[c].labels for c in (other, other, goal)])
     # A fixed letter (step 0 on a boundary) replaces the cell's labels.
-    assert not run.word_check({1: frozenset({"goal"})})((other, other, goal, other, other), 3)
+    from ltlplan.planner.witnesses import word_check
+
+    fixed = word_check(run.formula, run.labels, {1: frozenset({"goal"})}, ltlf=False, free_end=False)
+    assert not fixed((other, other, goal, other, other), 3)
 
 
 @pytest.mark.parametrize("spec", ["fair_visit", "prompt_reaction", "ordered_patrolling"])
@@ -324,7 +327,7 @@ def test_a_timing_whose_word_breaks_the_formula_is_never_returned():
 
 
 def test_next_depth_counts_nested_x():
-    from ltlplan.planner.search import next_depth, stutter_invariant
+    from ltlplan.planner.witnesses import next_depth, stutter_invariant
 
     for text, depth in [("F goal", 0), ("X a", 1), ("G(a -> X !a)", 1), ("X X a | X b", 2), ("F(a & X(b U X X c))", 3),
                         ("G F a & G(b -> X X X b)", 3)]:
@@ -352,6 +355,7 @@ def test_a_visit_the_word_keeps_short_is_fixed_and_the_timing_search_still_answe
 
 def test_the_guide_only_steps_in_when_the_estimate_breaks_the_word():
     import ltlplan.planner.search as search
+    from ltlplan.planner.witnesses import duration_guide, next_depth
     from ltlplan.world import load_world
 
     world = load_world(ROOMS)
@@ -362,13 +366,13 @@ def test_the_guide_only_steps_in_when_the_estimate_breaks_the_word():
         witness = run.witness()
         visits, loop_visit = T.collapse(witness.cells, witness.loop)
         shape = dict(loop_visit=loop_visit)
-        admissible = run.word_check(run.letters)
-        guide = run.duration_guide(witness, visits, shape, admissible)
+        admissible = run.word_check()
+        guide = duration_guide(run.problem, run.formula, witness, visits, shape, admissible)
         assert bool(guide) == guided
         if guided:
             d, fixed = guide["durations"], guide["fixed"]
             assert admissible(*T.expand(visits, d, loop_visit))  # the first guess's word satisfies the formula
-            assert fixed and all(d[i] == x and x <= search.next_depth(run.formula) for i, x in fixed.items())
+            assert fixed and all(d[i] == x and x <= next_depth(run.formula) for i, x in fixed.items())
             door = {c for c in range(len(run.cells)) if "door" in run.labels[c]}
             assert {i for i, v in enumerate(visits) if v in door} <= set(fixed)
             # lengthening any free visit keeps the word (blocks of N + 1 samples or more are all alike)

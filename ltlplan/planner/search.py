@@ -4,8 +4,9 @@
 
     G := ABSTRACT(world)                              # convex cells, adjacency
     if no run of G satisfies φ: return unsat          # exact: product with a Büchi automaton
-    if not LTLf:                                      # the first mode (the default)
-        time the witness's visits with the LP; if that verifies: return it (shortened)
+    time the witness's visits with the LP              # the first mode (the default); other witnesses
+    if that verifies: return it (shortened)            #   for a moving start or X's short visits
+
     for K = 0, 1, 2, ... (up to max_horizon if given): # the exact search, within the time limit
         while (ρ := DIS-PLAN(G, φ, K)) exists:         # a SAT model: cells c_0..c_K (+ loop)
             if CON-PLAN.check(ρ) is feasible:          # an LP over states and inputs
@@ -47,10 +48,10 @@ from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, ending_visit, estimate, expand, retime
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
-from ltlplan.planner.witnesses import avoiding_graph, prefixed_graph, touching
-from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
-from ltlplan.spec.formula import Formula, Next
-from ltlplan.spec.semantics import holds_ltlf
+from ltlplan.planner.witnesses import (avoiding_graph, duration_guide, prefixed_graph, shapes, short_passes,
+                                      word_check)
+from ltlplan.spec import atoms, parse
+from ltlplan.spec.formula import Formula
 
 #: The counterexample methods: those of :func:`ltlplan.continuous.explain`.
 EXPLAIN_METHODS = METHODS
@@ -281,14 +282,17 @@ class _Run:
         does not word-check, a witness without such a pass, or when no run
         avoids the passes.
         """
-        admissible = self.word_check(self.letters)
+        admissible = self.word_check()
         if admissible is None:
             return None
         banned: set[tuple[int, int, int]] = set()
+        tol = geometry_tolerance(self.world)
         t = self.tally.elapsed()
         try:
             for _ in range(TOUCH_ROUNDS):
-                passes = self.short_passes(witness, admissible)
+                timed, ending = shapes(*collapse(witness.cells, witness.loop), free_end=self.free_end)[0]
+                fixed = duration_guide(self.problem, self.formula, witness, timed, ending, admissible).get("fixed", {})
+                passes = short_passes(self.cells, timed, ending, fixed, tol=tol)
                 if not passes:
                     return witness if banned else None
                 banned |= passes
@@ -298,24 +302,6 @@ class _Run:
         finally:
             self.tally.time_automaton_s += self.tally.elapsed() - t
         return None
-
-    def short_passes(self, witness, admissible) -> set[tuple[int, int, int]]:
-        """The passes ``(q, p, r)`` through the visits of ``witness`` that its first shape's guide fixes, q and r apart.
-
-        q and r touching (a shared face or corner) may be passed in a sample
-        or two however wide p is: the robot cuts p's corner between them.
-        """
-        timed, ending = self.shapes(*collapse(witness.cells, witness.loop))[0]
-        fixed = self.duration_guide(witness, timed, ending, admissible).get("fixed", {})
-        lv = ending_visit(len(timed), ending.get("loop_visit"), bool(ending.get("rest")))
-        m = len(timed) - 1
-        tol = geometry_tolerance(self.world)
-        out = set()
-        for i in fixed:
-            nxt = timed[i + 1] if i < m else (timed[lv] if lv is not None else None)
-            if i > 0 and nxt is not None and not touching(self.cells[timed[i - 1]], self.cells[nxt], tol):
-                out.add((timed[i - 1], timed[i], nxt))
-        return out
 
     def build_problem(self) -> None:
         """CON-PLAN's problem: the transition rows of every adjacent pair, the margin on the formula's faces."""
@@ -327,37 +313,9 @@ class _Run:
         self.session = LpSession(self.problem, deadline=self.deadline)
         self.tally.formulation = self.problem.formulation
 
-    def word_check(self, letters: dict[int, frozenset[str]]):
-        """None for an LTL formula without ``X``; else the check that a timed candidate's word satisfies it.
-
-        Without ``X`` every timing of the witness's visits has the witness's
-        word up to stuttering, so it satisfies the formula.  With ``X`` (many
-        such formulas are stutter-invariant all the same, e.g. ``G(a & X !a ->
-        X(!a U b))``, but not all: ``G(a -> X b)``) each timing's word is
-        checked with the semantics the verifier uses — on the cells' labels,
-        step 0 and the forced steps with their fixed letters — before its LP.
-        Under LTLf every timing is checked (:func:`~ltlplan.spec.semantics.holds_ltlf`
-        on the finite word; a lasso is refused), ``X`` or not: the check costs
-        far less than an LP, and it keeps the finite word's end out of the
-        stuttering argument.  So it is with a free end: a finite run is read
-        with the pessimistic semantics, which the witness's lasso need not
-        satisfy (``G !d``: no finite run does; before this check the
-        verifier refused the timed plan, counted as a verification failure).
-        """
-        if not self.ltlf and not self.free_end and stutter_invariant(self.formula):
-            return None
-        formula, labels, free_end, ltlf = self.formula, self.labels, self.free_end, self.ltlf
-
-        def admissible(cells, loop) -> bool:
-            word = [letters.get(t, labels[c]) for t, c in enumerate(cells)]
-            K = len(cells) - 1
-            if ltlf:
-                return loop is None and holds_ltlf(formula, word)
-            if loop is not None:
-                return holds_lasso(formula, word[:K], loop)
-            return holds_finite(formula, word) if free_end else holds_lasso(formula, word, K)
-
-        return admissible
+    def word_check(self):
+        """The timing search's word check of this run (:func:`~ltlplan.planner.witnesses.word_check`), or None."""
+        return word_check(self.formula, self.labels, self.letters, ltlf=self.ltlf, free_end=self.free_end)
 
     def timed_plan(self, witness, *, max_horizon=None, momentum: tuple[int, ...] = ()) -> Plan | None:
         """The witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
@@ -369,15 +327,16 @@ class _Run:
         limit.  None when no timing was found (the exact search takes over).
         """
         tally = self.tally
-        admissible = self.word_check(self.letters)
+        admissible = self.word_check()
         visits, loop_visit = collapse(witness.cells, witness.loop)
-        shapes = self.shapes(visits, loop_visit)
+        tried = shapes(visits, loop_visit, free_end=self.free_end)
         t0, calls0, verify0 = tally.elapsed(), self.session.stats.calls, tally.time_verify_s
-        self.race_formulations(visits, shapes[0][1])  # the session it keeps has the race's LPs in its count
+        self.race_formulations(visits, tried[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
         try:
-            for timed, shape in shapes:
-                guide = {} if admissible is None else self.duration_guide(witness, timed, shape, admissible)
+            for timed, shape in tried:
+                guide = {} if admissible is None else duration_guide(problem, self.formula, witness, timed, shape,
+                                                                     admissible)
                 if momentum:  # the first visits' durations are the moving start's (coasting_witness)
                     d = list(guide.get("durations") or estimate(problem, timed, ending_visit(
                         len(timed), shape.get("loop_visit"), bool(shape.get("rest")))))
@@ -421,57 +380,6 @@ class _Run:
             tally.time_timing_s = tally.elapsed() - t0
         tally.lp_calls += session.stats.calls - calls0
         return None
-
-    def shapes(self, visits, loop_visit) -> list[tuple[tuple[int, ...], dict]]:
-        """The (visits, ending) pairs the timing search tries in turn for a witness's visits."""
-        shapes = []
-        if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
-            shapes.append((visits, dict(loop_visit=None) if self.free_end else dict(rest=True)))
-        shapes.append((visits, dict(loop_visit=loop_visit)))
-        if loop_visit is not None and loop_visit < len(visits) - 1:
-            # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
-            # not in the first visits, where x0 pins the state (a lap back into a start cell entered at rest:
-            # the sweep's wall gap at dt 0.1, unknown at 30 s, timed in 0.25 s this way).
-            shapes.append((visits + visits[loop_visit:], dict(loop_visit=len(visits))))
-        return shapes
-
-    def duration_guide(self, witness, visits, shape: dict, admissible) -> dict:
-        """First durations and fixed visits for a formula with ``X`` whose word the timing search's own guess breaks.
-
-        A formula whose ``X`` are nested at most N deep cannot tell a block of
-        one letter repeated N + 1 times from a longer one (the stuttering
-        principle; Kučera and Strejček, 2005), so a visit that lasts N + 1
-        samples may be lengthened freely by the repairs.  The product's witness
-        lasso satisfies the formula with its own block lengths; from them, each
-        visit in turn is made long (``max(estimate, N + 1)``) unless that breaks
-        the word, and the visits that must stay short are fixed at the
-        witness's length (``G(door -> X !door)``: the door is crossed in one
-        sample).  Every candidate is still word-checked.  ``{}`` (the search
-        starts from :func:`~ltlplan.planner.timing.estimate`) when the
-        estimate's word is admissible or the witness's blocks do not line up
-        with the visits.
-        """
-        loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
-        lv = ending_visit(len(visits), loop_visit, rest)
-
-        def ok(d) -> bool:
-            return admissible(*expand(visits, d, loop_visit, rest=rest))
-
-        est = estimate(self.problem, visits, lv)
-        if ok(est):
-            return {}
-        runs = [len(tuple(g)) for _, g in itertools.groupby(witness.cells[:-1])]
-        if len(runs) == len(visits) + 1 and lv is not None:  # collapse merged the lap's re-entry into the loop visit
-            runs[lv] += runs.pop()
-        if len(runs) != len(visits) or not ok(runs):
-            return {}
-        long = next_depth(self.formula) + 1
-        d = list(runs)
-        for i in range(len(d)):
-            trial = d[:i] + [max(est[i], long, d[i])] + d[i + 1:]
-            if ok(trial):
-                d = trial
-        return {"durations": tuple(d), "fixed": {i: x for i, x in enumerate(d) if x < long}}
 
     def race_formulations(self, visits, shape: dict) -> None:
         """Above :data:`~ltlplan.continuous.problem.SPARSE_MAX_N` states, keep the sparse LP if it solves the first candidate faster.
@@ -646,23 +554,6 @@ class _Run:
         return self.answer(SAT, len(cells) - 1, loop=loop, cells=tuple(cells),
                            labels=tuple(world.labels_at(p, tol=eps) for p in P),
                            states=result.states, inputs=result.inputs, extra=extra)
-
-
-def stutter_invariant(formula: Formula) -> bool:
-    """Whether ``formula`` has no ``X``: then its truth depends only on the visits, not on their durations."""
-    return next_depth(formula) == 0
-
-
-def next_depth(formula: Formula) -> int:
-    """How deep ``X`` is nested in ``formula`` (0: no ``X``)."""
-    memo: dict[int, int] = {}
-
-    def depth(f) -> int:
-        if id(f) not in memo:
-            memo[id(f)] = (1 if isinstance(f, Next) else 0) + max((depth(g) for g in f.children()), default=0)
-        return memo[id(f)]
-
-    return depth(formula)
 
 
 def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> float:
