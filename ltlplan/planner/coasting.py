@@ -126,16 +126,15 @@ def _bridge(adjacency, a: int, b: int) -> list[int] | None:
 
 def stopping_visits(graph, robot, arrays, initial, *, tol: float,
                     deadline: float | None = None) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
-    """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; None if uninformative.
+    """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; or None.
 
     The first visit is in ``initial``.  None when x̄ is an equilibrium, no
     stop exists within :data:`STOP_LIMIT` or a sample lies in no cell (an
-    obstacle).  A cell is kept while it
-    holds the samples; a sample on a boundary goes to the cell its motion
-    enters (x̄ on a vertex shared by several start cells: the one the robot
-    moves into); a jump over cells (a fast robot) is bridged by a shortest path of
-    the graph, whose cells hold no sample (0 in the counts).  ``deadline``
-    as in :func:`quickest_stop`.
+    obstacle).  A cell is kept while it holds the samples; a sample on a
+    boundary goes to the cell its motion enters (x̄ on a vertex shared by
+    several start cells: the one the robot moves into); a jump over cells (a
+    fast robot) is bridged by a shortest path of the graph, whose cells hold
+    no sample (0 in the counts).  ``deadline`` as in :func:`quickest_stop`.
     """
     pts = np.vstack([c.vertices for c in graph.cells])
     states = quickest_stop(robot, arrays, (pts.min(axis=0), pts.max(axis=0)), deadline=deadline)
