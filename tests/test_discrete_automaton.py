@@ -488,3 +488,44 @@ def test_results_do_not_depend_on_hash_randomization():
         run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
         outputs.add(run.stdout)
     assert len(outputs) == 1
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas(), st.sampled_from([0, 64]))
+def test_reduced_terms_are_the_undominated_ones(f, vector_terms):
+    """Both bitmask filters (vectorized from 0 terms on, or from 64) against the definition.
+
+    The definition: drop a term when a kept, no larger one has each of its four parts a subset.
+    """
+    import ltlplan.discrete.automaton as automaton
+    from ltlplan.spec.transform import nnf
+
+    obligations = frozenset({nnf(f)})
+    terms = sorted(set(automaton._terms(obligations)), key=lambda t: sum(map(len, t)))
+    kept = []
+    for t in terms:
+        if not any(all(k[i] <= t[i] for i in range(4)) for k in kept):
+            kept.append(t)
+    saved = automaton.VECTOR_TERMS
+    automaton.VECTOR_TERMS = vector_terms
+    try:
+        assert automaton._reduced_terms(obligations) == frozenset(kept)
+    finally:
+        automaton.VECTOR_TERMS = saved
+
+
+def test_many_disjunctive_eventualities_build_the_same_automaton_either_way():
+    """``F (a1 | b1) & … & F (a5 | b5)``: 3^5 terms at the start, the vectorized filter; the same GBA as the scalar one."""
+    import ltlplan.discrete.automaton as automaton
+    from ltlplan.spec import parse
+
+    f = parse(" & ".join(f"F (a{i} | b{i})" for i in range(5)))
+    fast = ltl_to_gba(f)
+    saved = automaton.VECTOR_TERMS
+    automaton.VECTOR_TERMS = 10**9
+    try:
+        slow = ltl_to_gba(f)
+    finally:
+        automaton.VECTOR_TERMS = saved
+    assert fast.num_states == slow.num_states == 32
+    assert [repr(fast.outgoing(q)) for q in range(fast.num_states)] == [repr(slow.outgoing(q)) for q in range(32)]

@@ -75,6 +75,8 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Collection, Iterator
 
+import numpy as np
+
 from ltlplan.errors import TimeLimitReached
 from ltlplan.spec.formula import (
     Always,
@@ -160,6 +162,8 @@ class GBA:
 
 
 _EVENTUALITY = (Until, StrongRelease, Eventually)
+#: Above this many terms a state's dominance filter is vectorized (below it numpy's call overhead loses).
+VECTOR_TERMS = 64
 
 
 def eventualities(f: Formula) -> tuple[Formula, ...]:
@@ -232,19 +236,46 @@ def _terms(obligations: frozenset[Formula]) -> Iterator[_Term]:
             raise TypeError(f"formula not in negation normal form: {f}")
 
 
-def _dominates(a: _Term, b: _Term) -> bool:
-    """True iff term ``a`` reads, obliges and postpones no more than term ``b``."""
-    return a[0] <= b[0] and a[1] <= b[1] and a[2] <= b[2] and a[3] <= b[3]
-
-
 def _reduced_terms(obligations: frozenset[Formula]) -> frozenset[_Term]:
-    """The terms of ``obligations`` without duplicates and dominated terms."""
+    """The terms of ``obligations`` without duplicates and dominated terms.
+
+    Term ``a`` dominates ``b`` when it reads, obliges and postpones no more
+    (each of its four parts is a subset of ``b``'s).  Tested on bitmasks, one
+    bit per (part, item) of the terms: ``a`` dominates ``b`` iff ``mask(a) &
+    ~mask(b) == 0``.  A conjunction of k disjunctive eventualities has 3^k terms
+    compared pairwise (``F (t1a | t1b) & … & F (t8a | t8b)``: 10^8 tests over
+    its 256 states, 13.9 s with frozenset comparisons); above
+    :data:`VECTOR_TERMS` terms (and 64 bits) one numpy test per term covers
+    every kept term at once.
+    """
     terms = sorted(set(_terms(obligations)), key=lambda t: sum(map(len, t)))
+    bit: dict[tuple[int, object], int] = {}
+
+    def mask(t: _Term) -> int:
+        m = 0
+        for part, items in enumerate(t):
+            for x in items:
+                m |= 1 << bit.setdefault((part, x), len(bit))
+        return m
+
+    masks = [mask(t) for t in terms]
     kept: list[_Term] = []
-    for t in terms:
-        # Sorted by size, so a dominating term (never larger) is already kept.
-        if not any(_dominates(k, t) for k in kept):
+    # Sorted by size, so a dominating term (never larger) is already kept.
+    if len(terms) > VECTOR_TERMS and len(bit) <= 64:  # one vectorized test per term against all kept ones
+        kept_masks = np.empty(len(terms), dtype=np.uint64)
+        n = 0
+        for t, m in zip(terms, np.array(masks, dtype=np.uint64)):
+            if n == 0 or not np.any((kept_masks[:n] & ~m) == 0):
+                kept_masks[n] = m
+                n += 1
+                kept.append(t)
+        return frozenset(kept)
+    kept_ints: list[int] = []
+    for t, m in zip(terms, masks):
+        outside = ~m
+        if not any(not k & outside for k in kept_ints):
             kept.append(t)
+            kept_ints.append(m)
     return frozenset(kept)
 
 
