@@ -7,6 +7,7 @@ import pytest
 
 import ltlplan
 from ltlplan.abstraction import abstract
+from ltlplan.continuous import ContinuousProblem, LpSession
 from ltlplan.continuous.dynamics import LpArrays
 from ltlplan.planner.coasting import _stop, quickest_stop, stopping_visits
 from ltlplan.world.world import World
@@ -22,6 +23,11 @@ def _world(x0, *, dt=0.2, regions=None):
 
 
 BOX = (np.array([0.0, 0.0]), np.array([10.0, 10.0]))
+
+
+def _session(world, graph) -> LpSession:
+    """The LP session a run of ``world`` over ``graph`` has (its problem's robot, state bounds and cell paths)."""
+    return LpSession(ContinuousProblem.build(world.robot, graph))
 
 
 @pytest.mark.parametrize("v, dt", [(2.0, 0.2), (1.0, 0.5), (0.3, 0.1), (1.7, 0.25)])
@@ -44,8 +50,9 @@ def test_quickest_stop_is_the_braking_time(v, dt):
 def test_a_start_at_rest_has_no_stop_to_make():
     robot = _world([5, 5, 0, 0]).robot
     assert len(quickest_stop(robot, LpArrays.of(robot), BOX)) == 1
-    graph = abstract(_world([5, 5, 0, 0]))
-    assert stopping_visits(graph, robot, LpArrays.of(robot), [0, 1, 2, 3, 4, 5, 6], tol=1e-9) is None
+    world = _world([5, 5, 0, 0])
+    graph = abstract(world)
+    assert stopping_visits(graph, _session(world, graph), [0, 1, 2, 3, 4, 5, 6], tol=1e-9) is None
 
 
 def test_a_stop_ending_on_a_corner_counts_in_the_cell_the_motion_enters():
@@ -54,7 +61,7 @@ def test_a_stop_ending_on_a_corner_counts_in_the_cell_the_motion_enters():
     graph = abstract(world)
     robot = world.robot
     initial = graph.locate(robot.x0[:2])
-    visits, counts = stopping_visits(graph, robot, LpArrays.of(robot), initial, tol=1e-9)
+    visits, counts = stopping_visits(graph, _session(world, graph), initial, tol=1e-9)
     assert graph.cells[visits[-1]].labels == frozenset({"a"})
     assert visits[0] in initial and len(visits) == 2
     assert sum(counts) == 11  # the 11 samples of the 10-step stop
@@ -132,7 +139,7 @@ def test_a_start_on_an_obstacle_vertex_moving_away_starts_in_the_cell_it_moves_i
     robot = world.robot
     initial = graph.locate(robot.x0[list(robot.position)])
     assert len(initial) > 1
-    visits, _ = stopping_visits(graph, robot, LpArrays.of(robot), initial, tol=1e-9)
+    visits, _ = stopping_visits(graph, _session(world, graph), initial, tol=1e-9)
     p1 = robot.A @ robot.x0  # step 1 coasting (u = 0) lies in the chosen start cell or a neighbour of it
     assert visits[0] in graph.locate(robot.x0[list(robot.position)] + 1e-3 * (p1 - robot.x0)[list(robot.position)])
     plan = ltlplan.plan(world, spec, timeout=60)

@@ -64,8 +64,8 @@ def _hops_from(session: LpSession, source: int) -> tuple[np.ndarray, np.ndarray]
     return cache[source]
 
 
-def _path(session: LpSession, a: int, b: int) -> list[int] | None:
-    """A shortest path of cells from ``a`` to ``b`` (both included), or None if there is none."""
+def cell_path(session: LpSession, a: int, b: int) -> list[int] | None:
+    """A shortest path of cells from ``a`` to ``b`` (both included) in the run's cell graph, or None if there is none."""
     dist, pred = _hops_from(session, b)
     if not np.isfinite(dist[a]):
         return None
@@ -81,7 +81,7 @@ def _leg(session: LpSession, a: int, b: int, steps: int) -> list[int] | None:
     Half of the spare steps hold ``a``, half hold ``b``, so that the same
     witness serves the variants that move either literal a little.
     """
-    path = _path(session, a, b)
+    path = cell_path(session, a, b)
     if path is None or len(path) - 1 > steps:
         return None
     if a == b:

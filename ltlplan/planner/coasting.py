@@ -23,12 +23,12 @@ times and verifies it like any other.
 from __future__ import annotations
 
 import time
-from collections import deque
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
+from ltlplan.continuous.generalize import cell_path
 from ltlplan.errors import TimeLimitReached
 
 #: The longest stop looked for, in samples.
@@ -106,25 +106,7 @@ def quickest_stop(robot, arrays, box, *, limit: int = STOP_LIMIT, deadline: floa
     return found
 
 
-def _bridge(adjacency, a: int, b: int) -> list[int] | None:
-    """A shortest path of cells from a to b without a (b included), or None."""
-    parent = {a: a}
-    queue = deque([a])
-    while queue:
-        c = queue.popleft()
-        if c == b:
-            path = [b]
-            while parent[path[-1]] != a:
-                path.append(parent[path[-1]])
-            return path[::-1]
-        for d in adjacency[c]:
-            if d not in parent:
-                parent[d] = c
-                queue.append(d)
-    return None
-
-
-def stopping_visits(graph, robot, arrays, initial, *, tol: float,
+def stopping_visits(graph, session, initial, *, tol: float,
                     deadline: float | None = None) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
     """The cells the quickest stop's samples pass, as ``(visits, samples per visit)``; or None.
 
@@ -134,8 +116,11 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
     boundary goes to the cell its motion enters (x̄ on a vertex shared by
     several start cells: the one the robot moves into); a jump over cells (a
     fast robot) is bridged by a shortest path of the graph, whose cells hold
-    no sample (0 in the counts).  ``deadline`` as in :func:`quickest_stop`.
+    no sample (0 in the counts).  ``session`` is the run's
+    :class:`~ltlplan.continuous.session.LpSession` (its problem's robot and
+    state bounds, and its cell paths); ``deadline`` as in :func:`quickest_stop`.
     """
+    robot, arrays = session.problem.robot, session.problem.arrays
     pts = np.vstack([c.vertices for c in graph.cells])
     states = quickest_stop(robot, arrays, (pts.min(axis=0), pts.max(axis=0)), deadline=deadline)
     if states is None or len(states) == 1:
@@ -161,11 +146,11 @@ def stopping_visits(graph, robot, arrays, initial, *, tol: float,
             continue
         near = [c for c in here if visits and c in graph.adjacency[visits[-1]]]
         if visits and not near:
-            bridge = _bridge(graph.adjacency, visits[-1], here[0])
+            bridge = cell_path(session, visits[-1], here[0])
             if bridge is None:
                 return None
-            visits += bridge[:-1]
-            counts += [0] * (len(bridge) - 1)
+            visits += bridge[1:-1]
+            counts += [0] * (len(bridge) - 2)
         visits.append((near or here)[0])
         counts.append(1)
     return tuple(visits), tuple(counts)

@@ -224,10 +224,8 @@ class _Run:
     def witness(self):
         """The exact emptiness check: a lasso of the cell graph whose word satisfies φ, or None (unsat)."""
         t = self.tally.elapsed()
-        satisfiable = graph_satisfiable_ltlf if self.ltlf else graph_satisfiable
         try:
-            return satisfiable(self.adjacency, self.labels, self.initial, self.formula, deadline=self.deadline,
-                               **({} if self.start_letter is None else {"start_letter": self.start_letter}))
+            return self.witness_in(self.adjacency, self.labels, self.initial)
         finally:
             self.tally.time_automaton_s = self.tally.elapsed() - t
 
@@ -241,8 +239,8 @@ class _Run:
         """
         t = self.tally.elapsed()
         try:
-            stop = stopping_visits(self.graph, self.robot, self.problem.arrays, self.initial,
-                                   tol=geometry_tolerance(self.world), deadline=self.deadline)
+            stop = stopping_visits(self.graph, self.session, self.initial, tol=geometry_tolerance(self.world),
+                                   deadline=self.deadline)
             if stop is None:
                 return None
             visits, counts = stop
@@ -251,23 +249,28 @@ class _Run:
             self.tally.time_automaton_s += self.tally.elapsed() - t
         if found is None:
             return None
-        cells = found.cells
         # The stop's durations of the visits before its last are the momentum's: the repairs, which only
         # add time, must not lengthen them (a moving robot cannot linger).  Unknown across a bridge.
-        lead = collapse(cells)[0][:len(visits) - 1]
+        lead = collapse(found.cells)[0][:len(visits) - 1]
         momentum = counts[:-1] if min(counts[:-1], default=0) >= 1 and lead == visits[:-1] else ()
-        if not momentum and collapse(cells, found.loop) == collapse(witness.cells, witness.loop):
+        if not momentum and collapse(found.cells, found.loop) == collapse(witness.cells, witness.loop):
             return None  # nothing new to time
-        return dataclasses.replace(found, cells=cells), momentum
+        return found, momentum
 
-    def witness_in(self, adjacency, labels, starts, cell_of):
-        """The emptiness check's witness over a transformed graph (:mod:`~ltlplan.planner.witnesses`), in cells; or None."""
+    def witness_in(self, adjacency, labels, starts, cell_of=None):
+        """The emptiness check's witness over this graph, or None: LTL or LTLf, with step 0's fixed letter.
+
+        Over a transformed graph (:mod:`~ltlplan.planner.witnesses`) ``cell_of``
+        maps its nodes back to cells.
+        """
         if self.ltlf:
             found = graph_satisfiable_ltlf(adjacency, labels, starts, self.formula, deadline=self.deadline)
         else:
             found = graph_satisfiable(adjacency, labels, starts, self.formula, deadline=self.deadline,
                                       **({} if self.start_letter is None else {"start_letter": self.start_letter}))
-        return None if found is None else dataclasses.replace(found, cells=tuple(int(cell_of[u]) for u in found.cells))
+        if found is None or cell_of is None:
+            return found
+        return dataclasses.replace(found, cells=tuple(int(cell_of[u]) for u in found.cells))
 
     def touching_witness(self, witness):
         """A witness whose visits kept short by a formula with ``X`` are touched, not crossed; or None.
@@ -275,8 +278,9 @@ class _Run:
         The duration guide fixes such a visit at the witness's own length (one
         sample for ``G(p -> X !p)``); crossing a region wider than the robot
         moves in that time is impossible, but touching it (``q p q``) is not.
-        So every pass ``q p r`` (q ≠ r) through a fixed visit is banned and the
-        product searched again (:func:`~ltlplan.planner.witnesses.avoiding_graph`),
+        So every pass ``q p r`` through a fixed visit whose neighbours q and r
+        do not touch (:func:`~ltlplan.planner.witnesses.short_passes`) is banned
+        and the product searched again (:func:`~ltlplan.planner.witnesses.avoiding_graph`),
         until a witness has no such pass (at most :data:`TOUCH_ROUNDS`
         searches, milliseconds each).  None for a formula the timing search
         does not word-check, a witness without such a pass, or when no run

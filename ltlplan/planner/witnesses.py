@@ -204,7 +204,4 @@ def touching(a, b, tol: float) -> bool:
     whose vertices are vertices of that cell: so some vertex of one lies in
     the other (or they are the same cell).
     """
-    if a is b:
-        return True
-    return bool(np.any(np.all(a.vertices @ b.A.T <= b.b + tol, axis=1)) or
-                np.any(np.all(b.vertices @ a.A.T <= a.b + tol, axis=1)))
+    return a is b or any(b.contains(v, tol) for v in a.vertices) or any(a.contains(v, tol) for v in b.vertices)
