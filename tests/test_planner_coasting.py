@@ -44,7 +44,7 @@ def test_quickest_stop_is_the_braking_time(v, dt):
         u = np.linalg.lstsq(robot.B, states[t + 1] - robot.A @ states[t], rcond=None)[0]
         assert np.allclose(robot.B @ u, states[t + 1] - robot.A @ states[t], atol=1e-7)
         assert np.max(np.abs(u)) <= robot.u_max + 1e-7
-    assert _stop(robot, arrays, BOX, T - 1) is None
+    assert _stop(robot, arrays, BOX, T - 1, robot.x0) is None
 
 
 def test_a_start_at_rest_has_no_stop_to_make():
@@ -144,3 +144,64 @@ def test_a_start_on_an_obstacle_vertex_moving_away_starts_in_the_cell_it_moves_i
     assert visits[0] in graph.locate(robot.x0[list(robot.position)] + 1e-3 * (p1 - robot.x0)[list(robot.position)])
     plan = ltlplan.plan(world, spec, timeout=60)
     assert plan.status == "sat"
+
+
+def test_a_stop_after_a_lead_follows_the_lead_cells_and_is_the_quickest():
+    """The lead's samples lie in its cells, the last state is an equilibrium, one step fewer has no stop."""
+    world = _world([2, 1, 0, 0], dt=0.5)
+    graph = abstract(world)
+    robot, arrays = world.robot, LpArrays.of(world.robot)
+    # the cells of a path up into b ([1, 3] x [7, 9]) in 4 s: the robot must still move when it gets there
+    lead = [graph.cells[graph.locate(np.array([2.0, 1 + 0.8 * t]), tol=1e-9)[-1]] for t in range(9)]
+    assert "b" in lead[-1].labels and "b" not in lead[-2].labels
+    states = quickest_stop(robot, arrays, BOX, lead=lead)
+    T = len(states) - len(lead)
+    assert T >= 1  # the lead ends moving: the robot is pushed into ``far`` within a second
+    for t, cell in enumerate(lead):
+        assert cell.contains(states[t, :2], 1e-7)
+    assert np.allclose(states[-1, 2:], 0, atol=1e-7)
+    assert _stop(robot, arrays, BOX, T - 1, robot.x0, np.inf, lead) is None
+    assert quickest_stop(robot, arrays, BOX, lead=lead, limit=T, probe_limit=True) is not None
+    assert quickest_stop(robot, arrays, BOX, lead=lead, limit=T - 1, probe_limit=True) is None
+
+
+def _spring_world(spec_regions=None):
+    """A mass on a spring (p'' = -p - 0.2 p' + u per axis, exact at dt 0.2, |u| <= 1) from rest at the origin.
+
+    Its equilibria are p = u, so it can rest only in [-1, 1]^2: never in ``goal`` ([1.5, 2] x [-0.25, 0.25]),
+    which it can swing through.
+    """
+    from scipy.linalg import expm
+
+    dt = 0.2
+    M = np.zeros((3, 3))
+    M[:2, :2], M[1, 2] = np.array([[0.0, 1.0], [-1.0, -0.2]]) * dt, dt
+    E = expm(M)
+    A, B = np.zeros((4, 4)), np.zeros((4, 2))
+    for axis in range(2):  # states (p_x, p_y, v_x, v_y)
+        A[np.ix_([axis, axis + 2], [axis, axis + 2])] = E[:2, :2]
+        B[[axis, axis + 2], axis] = E[:2, 2]
+    return World.from_dict({
+        "workspace": {"box": [[-3, 3], [-3, 3]]},
+        "obstacles": [],
+        "regions": spec_regions or {"goal": {"box": [[1.5, 2], [-0.25, 0.25]]}, "b": {"box": [[-2.5, -2], [-0.25, 0.25]]}},
+        "robot": {"A": A.tolist(), "B": B.tolist(), "position": [0, 1], "dt": dt, "x0": [0, 0, 0, 0], "u_max": 1.0},
+    })
+
+
+@pytest.mark.parametrize("spec", ["F goal", "F goal & F b"])
+def test_a_robot_that_cannot_rest_in_its_goal_passes_it_and_rests_where_it_can(spec):
+    """Before: ``unknown`` at 20 s (no timing of the witness ends at rest in the goal, no lasso stays there).
+
+    The plan passes the goal and ends at rest at one of the spring's equilibria (|p| <= u_max / k = 1).
+    """
+    from ltlplan.planner import verify_plan
+    from ltlplan.spec import parse
+
+    world = _spring_world()
+    plan = ltlplan.plan(world, spec, timeout=30)
+    assert plan.status == "sat"
+    assert verify_plan(plan, world, parse(spec)).ok
+    assert any("goal" in letter for letter in plan.labels)
+    assert plan.loop == plan.horizon - 1 and np.allclose(plan.states[-1], plan.states[-2])  # at rest
+    assert np.all(np.abs(plan.states[-1, :2]) <= 1 + 1e-6) and "goal" not in plan.labels[-1]

@@ -41,7 +41,7 @@ from ltlplan.discrete.choose import ENCODINGS
 from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
 from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
-from ltlplan.planner.coasting import stopping_visits
+from ltlplan.planner.coasting import settled_visits, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
@@ -317,9 +317,29 @@ class _Run:
         self.session = LpSession(self.problem, deadline=self.deadline)
         self.tally.formulation = self.problem.formulation
 
-    def word_check(self):
-        """The timing search's word check of this run (:func:`~ltlplan.planner.witnesses.word_check`), or None."""
-        return word_check(self.formula, self.labels, self.letters, ltlf=self.ltlf, free_end=self.free_end)
+    def word_check(self, *, free_end: bool | None = None, always: bool = False):
+        """The timing search's word check of this run (:func:`~ltlplan.planner.witnesses.word_check`), or None.
+
+        ``free_end`` (default: the run's) and ``always`` as there.
+        """
+        return word_check(self.formula, self.labels, self.letters, ltlf=self.ltlf,
+                          free_end=self.free_end if free_end is None else free_end, always=always)
+
+    def settled(self, timing, admissible, *, deadline: float, limit: dict):
+        """The free-end ``timing`` followed by the robot's quickest stop, timed at rest; or None.
+
+        See :func:`~ltlplan.planner.coasting.settled_visits`.  The stop's
+        visits come from the dynamics, not the product, so their word is
+        checked once even for a formula without ``X`` (which then holds for
+        every timing of them); ``admissible`` is the run's word check, for
+        every candidate of a formula with ``X``.
+        """
+        tail = settled_visits(self.graph, self.session, timing, tol=geometry_tolerance(self.world), deadline=deadline)
+        if tail is None or not (admissible or self.word_check(always=True))(*expand(*tail, rest=True)):
+            return None
+        visits, durations = tail
+        return retime(self.problem, visits, rest=True, durations=durations, deadline=deadline, admissible=admissible,
+                      session=self.session, **limit)
 
     def timed_plan(self, witness, *, max_horizon=None, momentum: tuple[int, ...] = ()) -> Plan | None:
         """The witness's visits, durations chosen by the LP (:mod:`ltlplan.planner.timing`), then shortened.
@@ -339,20 +359,23 @@ class _Run:
         problem, session = self.problem, self.session
         try:
             for timed, shape in tried:
-                guide = {} if admissible is None else duration_guide(problem, self.formula, witness, timed, shape,
-                                                                     admissible)
+                settle = bool(shape.get("settle"))  # time with a free end, then append the robot's stop
+                ending, words = (dict(loop_visit=None), self.word_check(free_end=True)) if settle else (shape, admissible)
+                guide = {} if words is None else duration_guide(problem, self.formula, witness, timed, ending, words)
                 if momentum:  # the first visits' durations are the moving start's (coasting_witness)
                     d = list(guide.get("durations") or estimate(problem, timed, ending_visit(
-                        len(timed), shape.get("loop_visit"), bool(shape.get("rest")))))
+                        len(timed), ending.get("loop_visit"), bool(ending.get("rest")))))
                     d[:len(momentum)] = momentum
                     guide = {"durations": tuple(d), "fixed": {**guide.get("fixed", {}), **dict(enumerate(momentum))}}
                 # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
                 # can never come to rest) must not starve the lasso ending and the exact search.
-                share = time.perf_counter() + SHAPE_SHARE * max(0.0, self.deadline - time.perf_counter())
+                share = min(self.deadline, time.perf_counter() + SHAPE_SHARE * max(0.0, self.deadline - time.perf_counter()))
+                limit = {} if max_horizon is None else {"max_total": max_horizon + 1}
                 try:
-                    timing = retime(problem, timed, deadline=min(self.deadline, share), admissible=admissible,
-                                    session=session, **shape, **guide,
-                                    **({} if max_horizon is None else {"max_total": max_horizon + 1}))
+                    timing = retime(problem, timed, deadline=share, admissible=words, session=session, **ending,
+                                    **guide, **limit)
+                    if settle and timing is not None:
+                        timing = self.settled(timing, admissible, deadline=share, limit=limit)
                 except TimeLimitReached:
                     if time.perf_counter() >= self.deadline:
                         raise

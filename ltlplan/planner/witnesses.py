@@ -52,7 +52,8 @@ def stutter_invariant(formula: Formula) -> bool:
     return next_depth(formula) == 0
 
 
-def word_check(formula: Formula, labels, letters: dict[int, frozenset[str]], *, ltlf: bool, free_end: bool):
+def word_check(formula: Formula, labels, letters: dict[int, frozenset[str]], *, ltlf: bool, free_end: bool,
+               always: bool = False):
     """None for an LTL formula without ``X`` and an end that stays; else the check that a timed candidate's word satisfies it.
 
     ``admissible(cells, loop)`` reads the word off ``labels`` (a cell's), with
@@ -68,9 +69,11 @@ def word_check(formula: Formula, labels, letters: dict[int, frozenset[str]], *, 
     free end: a finite run is read with the pessimistic semantics, which the
     witness's lasso need not satisfy (``G !d``: no finite run does; before
     this check the verifier refused such a timed plan, counted as a
-    verification failure).
+    verification failure).  ``always``: the check even where stuttering
+    makes it needless for the product's visits (visits from elsewhere: a
+    stop appended to a witness).
     """
-    if not ltlf and not free_end and stutter_invariant(formula):
+    if not ltlf and not free_end and not always and stutter_invariant(formula):
         return None
 
     def admissible(cells, loop) -> bool:
@@ -86,10 +89,18 @@ def word_check(formula: Formula, labels, letters: dict[int, frozenset[str]], *, 
 
 
 def shapes(visits, loop_visit, *, free_end: bool) -> list[tuple[tuple[int, ...], dict]]:
-    """The (visits, ending) pairs the timing search tries in turn for a witness's visits."""
+    """The (visits, ending) pairs the timing search tries in turn for a witness's visits.
+
+    ``dict(settle=True)`` is no ending of ``retime``: the visits timed with a
+    free end, then the robot's quickest stop from where that leaves it
+    (:func:`~ltlplan.planner.coasting.settled_visits`), for a robot that
+    cannot come to rest in the witness's last cell.
+    """
     out = []
     if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
         out.append((visits, dict(loop_visit=None) if free_end else dict(rest=True)))
+        if not free_end:
+            out.append((visits, dict(settle=True)))
     out.append((visits, dict(loop_visit=loop_visit)))
     if loop_visit is not None and loop_visit < len(visits) - 1:
         # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
