@@ -11,6 +11,7 @@ by :func:`save_results` / :func:`load_results` and combined by
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
@@ -162,7 +163,7 @@ def ompl_status() -> dict:
     from benchmarks.peers import PLANNERS, available_planners
 
     try:
-        import ompl  # noqa: F401
+        importlib.import_module("ompl")
     except ImportError as exc:
         return {"available": False, "planners": [], "missing": list(PLANNERS), "note": f"ompl is not importable: {exc}"}
     have = list(available_planners())

@@ -88,7 +88,6 @@ def run_one(world, graph, visits, loop_visit, *, variant: str, ending: str, comp
     n = np.asarray(world.robot.A).shape[0]
     problem = ContinuousProblem.build(world.robot, graph, formulation=formulation_for(n))
     session = LpSession(problem)
-    m = len(visits) - 1
     rest = ending == "rest"
     if ending == "lasso":
         if loop_visit is None:

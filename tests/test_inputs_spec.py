@@ -67,7 +67,7 @@ def test_many_definitions_parse_to_the_substituted_formula():
 
 def test_many_independent_definitions_each_checked_for_use_before_definition():
     n = 3000
-    text = "\n".join(f"let d{i} = r{i % 4 + 1};" for i in range(n)) + f"\nlet bad = d0 & late;\nlet late = r1;\nF bad & F late"
+    text = "\n".join(f"let d{i} = r{i % 4 + 1};" for i in range(n)) + "\nlet bad = d0 & late;\nlet late = r1;\nF bad & F late"
     with pytest.raises(SpecError) as info:
         parse(text)
     assert info.value.line == n + 2 and "before the end of its definition" in info.value.message  # at "let late"

@@ -7,6 +7,7 @@ command line, draws the progress bar on stderr and prints the summary table.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import time
@@ -47,7 +48,7 @@ def run(args) -> int:
                 raise InputError(f"{path}: no such {kind} file")
     if args.ray is not None:
         try:
-            import ray  # noqa: F401
+            importlib.import_module("ray")  # only whether it is there: run_batch imports it where it runs
         except ImportError:
             raise InputError("--ray needs Ray, which is not installed: pip install 'ltlplan[ray]'") from None
     options = BatchOptions(timeout=args.timeout, max_horizon=args.max_horizon, explain_method=args.explain,

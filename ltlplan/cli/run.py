@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 import time
@@ -77,7 +78,7 @@ def run(args) -> int:
     if args.plot is not None:
         check_picture(args.plot)
     if args.plot:
-        import ltlplan.plot.plan  # noqa: F401 - matplotlib's import counts in the start-up, not after the limit
+        importlib.import_module("ltlplan.plot.plan")  # matplotlib's import counts in the start-up, not after the limit
     from ltlplan.cli.plot import check_outputs, write_outputs
 
     check_outputs(args)  # a format that cannot be written fails before planning

@@ -46,7 +46,7 @@ from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
-from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, ending_visit, estimate, expand, retime
+from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, estimate, expand, retime, shape_loop_visit
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.planner.witnesses import (avoiding_graph, duration_guide, prefixed_graph, shapes, short_passes,
                                       word_check)
@@ -363,8 +363,7 @@ class _Run:
                 ending, words = (dict(loop_visit=None), self.word_check(free_end=True)) if settle else (shape, admissible)
                 guide = {} if words is None else duration_guide(problem, self.formula, witness, timed, ending, words)
                 if momentum:  # the first visits' durations are the moving start's (coasting_witness)
-                    d = list(guide.get("durations") or estimate(problem, timed, ending_visit(
-                        len(timed), ending.get("loop_visit"), bool(ending.get("rest")))))
+                    d = list(guide.get("durations") or estimate(problem, timed, shape_loop_visit(timed, ending)))
                     d[:len(momentum)] = momentum
                     guide = {"durations": tuple(d), "fixed": {**guide.get("fixed", {}), **dict(enumerate(momentum))}}
                 # A shape may take SHAPE_SHARE of the time left: an ending the robot cannot reach (a system that
@@ -429,7 +428,7 @@ class _Run:
         if problem.formulation != "condensed":
             return
         loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
-        durations = estimate(problem, visits, ending_visit(len(visits), loop_visit, rest))
+        durations = estimate(problem, visits, shape_loop_visit(visits, shape))
         if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
             return
         cells, loop = expand(visits, durations, loop_visit, rest=rest)

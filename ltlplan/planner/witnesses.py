@@ -30,7 +30,7 @@ import itertools
 
 import numpy as np
 
-from ltlplan.planner.timing import ending_visit, estimate, expand
+from ltlplan.planner.timing import estimate, expand, shape_loop_visit
 from ltlplan.spec.formula import Formula, Next
 from ltlplan.spec.semantics import holds_finite, holds_lasso, holds_ltlf
 
@@ -127,7 +127,7 @@ def duration_guide(problem, formula: Formula, witness, visits, shape: dict, admi
     with the visits.
     """
     loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
-    lv = ending_visit(len(visits), loop_visit, rest)
+    lv = shape_loop_visit(visits, shape)
 
     def ok(d) -> bool:
         return admissible(*expand(visits, d, loop_visit, rest=rest))
@@ -156,7 +156,7 @@ def short_passes(cells, timed, ending: dict, fixed, *, tol: float) -> set[tuple[
     passed in a sample or two however wide p is: the robot cuts p's corner
     between them.
     """
-    lv = ending_visit(len(timed), ending.get("loop_visit"), bool(ending.get("rest")))
+    lv = shape_loop_visit(timed, ending)
     m = len(timed) - 1
     out = set()
     for i in fixed:

@@ -129,7 +129,7 @@ def parse_json_text(text: str, *, source: str | None, error: type[JsonInputError
     except json.JSONDecodeError as err:
         raise error(f"invalid JSON at line {err.lineno}, column {err.colno}: {err.msg}", source=source) from None
     except RecursionError:  # pragma: no cover - _check_nesting keeps the depth far below the limit
-        raise error(f"invalid JSON: nested too deeply", source=source) from None
+        raise error("invalid JSON: nested too deeply", source=source) from None
 
 
 def decode_utf8(data: bytes, *, source: str | None, error: type[LtlplanError]) -> str:

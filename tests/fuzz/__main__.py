@@ -110,7 +110,6 @@ def main(argv: list[str] | None = None) -> int:
     times["specs"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    loaded = 0
     for i in range(args.worlds):
         if time.perf_counter() - t0 > args.max_seconds:
             break
