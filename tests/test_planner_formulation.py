@@ -16,7 +16,7 @@ import pytest
 
 import ltlplan
 from ltlplan.continuous.session import LpStats
-from ltlplan.planner import search
+from ltlplan.planner import race, search
 from ltlplan.planner.verify import verify_plan
 from ltlplan.spec import parse
 from ltlplan.world import load_world
@@ -26,7 +26,7 @@ WORLDS = Path(__file__).resolve().parent.parent / "specs" / "worlds"
 
 def _with_default_time(monkeypatch, seconds: float) -> list[str]:
     """Make the race believe the default form took ``seconds``; returns the forms raced, in order."""
-    real = search._timed_solve
+    real = race._timed_solve
     raced: list[str] = []
 
     def timed(problem, session, cells, loop):
@@ -34,7 +34,7 @@ def _with_default_time(monkeypatch, seconds: float) -> list[str]:
         took = real(problem, session, cells, loop)  # the rival's may be cut short: TimeLimitReached
         return seconds if len(raced) == 1 else took
 
-    monkeypatch.setattr(search, "_timed_solve", timed)
+    monkeypatch.setattr(race, "_timed_solve", timed)
     return raced
 
 
@@ -66,7 +66,7 @@ def test_either_form_answers_the_same_mission(monkeypatch):
     world = load_world(WORLDS / "room3d.json")
     spec = "F goal"
     got = {}
-    monkeypatch.setattr(search, "RACE_SPEEDUP", float("inf"))  # the rival gets no time: the forced form stays
+    monkeypatch.setattr(race, "RACE_SPEEDUP", float("inf"))  # the rival gets no time: the forced form stays
     for form in ("sparse", "condensed"):
         monkeypatch.setattr(search, "formulation_for", lambda n, form=form: form)
         p = ltlplan.plan(world, spec, timeout=60, mode="shortest")

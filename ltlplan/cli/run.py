@@ -123,7 +123,10 @@ def format_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
         where = {"time": "the time limit", "lp": "the time limit (in an LP)", "sat": "the time limit (in a SAT call)", "timing": "the time limit (choosing the durations)",
                  "automaton": "the time limit (building the automaton)", "max_horizon": "the bound limit --max-horizon",
                  "unproven": "no candidate left, but some were set aside without a proof (LPs the solver could not decide, "
-                             "or trajectories that failed verification): nothing proven"}
+                             "or trajectories that failed verification): nothing proven",
+                 "unsat_check": "the time limit, while checking an unsat of the cell abstraction against the robot's "
+                                "real paths (a fast robot may cross a cell in less than a sample, which the "
+                                "abstraction cannot describe): nothing proven"}
         lines.append(f"stopped: {where.get(s.stopped_in, s.stopped_in or '?')} at bound {p.horizon}")
         if s.timing_shapes_timed_out and p.end == "stay":
             lines.append("note: no timing of the visits ended where the robot can stay within its share of the time; "

@@ -156,7 +156,9 @@ def validate_candidate(problem: ContinuousProblem, cells, loop) -> tuple[tuple[i
     cells = cell_ids(problem, cells, who="candidate", item="step", empty="at least one cell (step 0) is needed")
     for t in range(len(cells) - 1):
         i, j = cells[t], cells[t + 1]
-        if i != j and (min(i, j), max(i, j)) not in problem.transitions:
+        # with the samples only, a move has no rows of its own: any two cells may follow each other
+        # (the relaxation of ltlplan.planner.relaxed), though the planner's graph only proposes neighbours
+        if i != j and not problem.samples_only and (min(i, j), max(i, j)) not in problem.transitions:
             raise ValueError(f"candidate: step {t} -> {t + 1} moves between cells {i} and {j}, which are not adjacent")
     K = len(cells) - 1
     if loop is not None:

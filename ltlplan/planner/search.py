@@ -24,6 +24,7 @@ and theory lemmas carry over from bound to bound.  :func:`plan` is the entry;
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import itertools
 import time
@@ -33,8 +34,6 @@ import numpy as np
 
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import METHODS, ContinuousProblem, LpSession, TimeLimitReached, check, explain, formulation_for
-from ltlplan.continuous.explain import full_system
-from ltlplan.continuous.lp import CandidateSolver, effort_cost
 from ltlplan.continuous.objective import DEFAULT_OBJECTIVE, OBJECTIVES, SEARCH_OBJECTIVE
 from ltlplan.discrete import graph_satisfiable, make_encoder, reach_avoid_form
 from ltlplan.discrete.choose import ENCODINGS
@@ -43,10 +42,12 @@ from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
 from ltlplan.planner.coasting import settled_visits, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
+from ltlplan.planner.relaxed import complete_adjacency, relaxed_problem
+from ltlplan.planner.race import race
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
-from ltlplan.planner.timing import MAX_TOTAL, collapse, compress, estimate, expand, retime, shape_loop_visit
+from ltlplan.planner.timing import collapse, compress, estimate, expand, retime, shape_loop_visit
 from ltlplan.planner.verify import geometry_tolerance, verify_plan
 from ltlplan.planner.witnesses import (avoiding_graph, duration_guide, prefixed_graph, shapes, short_passes,
                                       word_check)
@@ -68,9 +69,6 @@ SHORTEN_FACTOR = 2.0
 SHAPE_SHARE = 0.5
 #: How many times the product is searched again for a witness that touches, not crosses, its short visits.
 TOUCH_ROUNDS = 8
-#: The formulation race (above SPARSE_MAX_N states): the sparse LP is kept when it solves the first timing
-#: candidate this many times faster than the condensed default (docs/design-continuous.md, "Formulations").
-RACE_SPEEDUP = 2.0
 UNSAT_GRAPH = "no run of the cell graph satisfies the formula"
 UNSAT_DYNAMICS = "the dynamics rule out every run"
 #: Chosen by measurement: docs/benchmarks.md, "Counterexample strategies".
@@ -195,6 +193,7 @@ class _Run:
         if self.start_letter is not None:
             self.letters[0] = self.start_letter
         tally.cells, tally.edges = len(self.cells), len(self.graph.edges)
+        self.relaxed = False  # a search over the relaxation that checks an unsat (_Run.relaxation)
         self.problem: ContinuousProblem | None = None
         self.session: LpSession | None = None  # the LP layer's deadline, counts and caches, once the problem is built
 
@@ -211,8 +210,8 @@ class _Run:
         return self.answer(UNSAT, horizon)
 
     def stopped(self, stage: str, horizon: int) -> Plan:
-        """``unknown``: a limit ran out in ``stage`` at bound ``horizon``."""
-        self.tally.stopped_in = stage
+        """``unknown``: a limit ran out in ``stage`` at bound ``horizon`` (``"unsat_check"`` in the relaxation)."""
+        self.tally.stopped_in = "unsat_check" if self.relaxed else stage
         return self.answer(UNKNOWN, horizon)
 
     def restamp(self, found: Plan, horizon: int) -> Plan:
@@ -408,44 +407,11 @@ class _Run:
         return None
 
     def race_formulations(self, visits, shape: dict) -> None:
-        """Above :data:`~ltlplan.continuous.problem.SPARSE_MAX_N` states, keep the sparse LP if it solves the first candidate faster.
-
-        The condensed form is the default there, and the faster one for random
-        systems with free internal states (7-20x at every horizon), but for
-        chains of integrators the sparse form wins at long horizons (its size
-        grows as nK, the condensed one's as K²): the 3D double integrator at
-        dt 0.1, 3.3x (docs/design-continuous.md, "Formulations").  So the
-        first candidate's LP (the visits at the timing search's first guess)
-        is solved condensed, then sparse with a time limit of 1 /
-        :data:`RACE_SPEEDUP` of that; the sparse form replaces the condensed
-        one when it finishes within it.  Both hold the same LP: the race
-        decides the speed, never a verdict.  Up to SPARSE_MAX_N the sparse form
-        is the default and was measured as fast or faster at every horizon;
-        there is no race (the condensed rival's assembly, K² dense entries,
-        would be paid before its solve could be cut short).
-        """
-        problem = self.problem
-        if problem.formulation != "condensed":
-            return
-        loop_visit, rest = shape.get("loop_visit"), bool(shape.get("rest"))
-        durations = estimate(problem, visits, shape_loop_visit(visits, shape))
-        if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
-            return
-        cells, loop = expand(visits, durations, loop_visit, rest=rest)
-        try:
-            base = _timed_solve(problem, self.session, cells, loop)
-        except SolverError:  # the retime that follows meets the same LP and gives up: no race to run
-            return
-        rival = dataclasses.replace(problem, formulation="sparse")
-        session = LpSession(rival, deadline=min(self.deadline, time.perf_counter() + base / RACE_SPEEDUP))
-        try:
-            _timed_solve(rival, session, cells, loop)
-        except (TimeLimitReached, SolverError):  # slower than the default by more than the factor, or undecided
-            return
-        session.stats.absorb(self.session.stats)
-        session.deadline = self.deadline
-        self.problem, self.session = rival, session
-        self.tally.formulation = rival.formulation
+        """Keep the sparse LP when it solves the first timing candidate faster (:func:`~ltlplan.planner.race.race`)."""
+        won = race(self.problem, self.session, visits, shape, deadline=self.deadline)
+        if won is not None:
+            self.problem, self.session = won
+            self.tally.formulation = self.problem.formulation
 
     def exact_search(self, upper: Plan | None, *, max_horizon, explain_method, encoding, seed, progress) -> Plan:
         """The seed's Algorithm 1 over growing bounds; ``upper`` (a verified plan) ends it at its bound."""
@@ -487,6 +453,10 @@ class _Run:
                         # undecided LP): then nothing is proven.
                         if tally.verification_failures or tally.undecided_candidates:
                             return self.stopped("unproven", K)
+                        if store.count and not self.relaxed:  # the abstraction's proof: now the real paths'
+                            return self.relaxation().exact_search(None, max_horizon=max_horizon,
+                                                                  explain_method=explain_method, encoding=encoding,
+                                                                  seed=seed, progress=progress)
                         tally.unsat_lemmas = store.describe(self.cells)
                         return self.unsat(UNSAT_DYNAMICS if store.count else UNSAT_GRAPH, K)
         except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
@@ -494,6 +464,18 @@ class _Run:
                 return self.restamp(upper, upper.horizon)
             return self.stopped(exc.stage, K)
         return self.stopped("max_horizon", max_horizon)
+
+    def relaxation(self) -> "_Run":
+        """This run over the relaxation of :mod:`~ltlplan.planner.relaxed` (same counts, deadline and world).
+
+        Its ``unsat`` is proven for the robot's real paths; a feasible candidate of it is verified as any
+        other plan; when time runs out first, ``stopped_in`` is ``"unsat_check"``.
+        """
+        relaxed = copy.copy(self)
+        relaxed.relaxed, relaxed.adjacency = True, complete_adjacency(len(self.cells))
+        relaxed.problem = relaxed_problem(self.problem)
+        relaxed.session = LpSession(relaxed.problem, deadline=self.deadline)
+        return relaxed
 
     def decide(self, enc, K: int, store: LemmaStore, explain_method: str) -> Plan | None:
         """The CEGAR loop at bound K: a verified plan, or None when bound K is proven to have none."""
@@ -580,11 +562,3 @@ class _Run:
         return self.answer(SAT, len(cells) - 1, loop=loop, cells=tuple(cells),
                            labels=tuple(world.labels_at(p, tol=eps) for p in P),
                            states=result.states, inputs=result.inputs, extra=extra)
-
-
-def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> float:
-    """Seconds to assemble and solve the candidate's whole LP with the search's cost (recorded as ``formulation``)."""
-    t = time.perf_counter()
-    solver = CandidateSolver.of(session, cells, loop)
-    solver.solve(full_system(solver), purpose="formulation", cost=effort_cost if problem.objective == "effort" else None)
-    return time.perf_counter() - t

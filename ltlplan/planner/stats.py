@@ -43,7 +43,10 @@ class PlanStats:
       ``timing_shapes_timed_out`` the endings (at rest, lasso) it gave up on
       when their share of the time ran out;
     * the answer's reason: ``stopped_in`` (an ``unknown``: ``"automaton"``,
-      ``"sat"``, ``"lp"``, ``"timing"``, ``"max_horizon"`` or ``"unproven"``),
+      ``"sat"``, ``"lp"``, ``"timing"``, ``"max_horizon"``, ``"unproven"``, or
+      ``"unsat_check"``: the cell abstraction admits no feasible run, but the
+      relaxation that would prove it for the robot's real paths,
+      :mod:`ltlplan.planner.relaxed`, did not finish),
       ``unsat_reason`` and a few ``unsat_lemmas`` in words (an ``unsat``);
     * seconds: ``time_abstraction_s``, ``time_automaton_s``, ``time_sat_s``,
       ``time_lp_s``, ``time_verify_s``, ``time_timing_s``, ``time_total_s``;

@@ -1,0 +1,147 @@
+"""An ``unsat`` from the dynamics is confirmed on the relaxation of :mod:`ltlplan.planner.relaxed`.
+
+The abstraction's LP is a restriction (segment-safe sets, neighbouring cells,
+the margin): a fast robot can fly a plan that no candidate describes.  The
+scenario: a 2 × 2 block ``[6, 8] × [4, 6]``, a double integrator (dt 0.2,
+ū = 1) at x = 4 moving right at speed v.  Facts from the math, checked here
+with oracles written from it (not from the planner):
+
+* from y = 5.6 at v = 2.3 the robot can pass above the block: braking fully
+  it reaches x = 6 after 1.16 s, by when it can have risen 0.68 m > 0.4 m;
+* from y = 5 at v = 2.8 it cannot: it cannot stop before the block (3.9 m
+  braking distance > 2 m), some sample falls in x ∈ [6, 8] at step 5 or
+  earlier (steps are shorter than 2 m), and by then it has moved at most
+  (5 dt)² / 2 = 0.5 m < 1 m sideways, so that sample is in the block.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+import ltlplan
+from ltlplan.abstraction import abstract
+from ltlplan.continuous import ContinuousProblem, check
+from ltlplan.planner import verify_plan
+from ltlplan.planner.plan import Plan
+from ltlplan.planner.relaxed import complete_adjacency, relaxed_problem
+from ltlplan.spec import parse
+from ltlplan.world.world import World
+
+DT = 0.2
+
+
+def _world(y0: float, v: float) -> World:
+    return World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "obstacles": [{"name": "block", "box": [[6, 8], [4, 6]]}],
+        "regions": {"a": {"box": [[1, 3], [1, 3]]}, "b": {"box": [[8.5, 9.5], [8.5, 9.5]]}},
+        "robot": {"model": "double_integrator", "dt": DT, "x0": [4, y0, v, 0], "u_max": 1.0},
+    })
+
+
+def _over_the_block(y0: float, v: float, *, T: int = 40, corner: int = 5, margin: float = 0.02):
+    """States and inputs of a stop above the block: samples 0..corner with x <= 6 - margin, then y >= 6 + margin.
+
+    Sample ``corner`` is in the quadrant above-left of the block's corner, so every segment lies in a
+    half-plane free of the block (the arc is within ū dt² / 8 = 0.005 of its chord).  An LP written from
+    the exact discretization of the double integrator; None if infeasible.
+    """
+    A1, B1 = np.array([[1.0, DT], [0.0, 1.0]]), np.array([DT * DT / 2, DT])
+    nx, nu = 4 * (T + 1), 2 * T
+    N = nx + nu
+    eq, rhs = [], []
+    for t in range(T):
+        for axis in range(2):
+            for r in range(2):  # (position, velocity) of this axis
+                row = np.zeros(N)
+                row[4 * (t + 1) + axis + 2 * r] = 1.0
+                for c in range(2):
+                    row[4 * t + axis + 2 * c] -= A1[r, c]
+                row[nx + 2 * t + axis] = -B1[r]
+                eq.append(row)
+                rhs.append(0.0)
+    ub, ubr = [], []
+    for t in range(T + 1):
+        if t <= corner:
+            row = np.zeros(N)
+            row[4 * t] = 1.0
+            ub.append(row)
+            ubr.append(6 - margin)
+        if t >= corner:
+            row = np.zeros(N)
+            row[4 * t + 1] = -1.0
+            ub.append(row)
+            ubr.append(-(6 + margin))
+    bounds = [(0.1, 9.9), (0.1, 9.9), (None, None), (None, None)] * (T + 1) + [(-1, 1)] * nu  # off the walls
+    bounds[:4] = [(4, 4), (y0, y0), (v, v), (0, 0)]
+    bounds[4 * T + 2:4 * T + 4] = [(0, 0), (0, 0)]  # at rest at T
+    res = linprog(np.zeros(N), A_ub=np.array(ub), b_ub=ubr, A_eq=np.array(eq), b_eq=rhs, bounds=bounds, method="highs")
+    if res.status != 0:
+        return None
+    return res.x[:nx].reshape(T + 1, 4), res.x[nx:].reshape(T, 2)
+
+
+def test_the_fast_robot_has_a_plan_over_the_block_but_no_abstract_run():
+    world = _world(5.6, 2.3)
+    found = _over_the_block(5.6, 2.3)
+    assert found is not None
+    states, inputs = found
+    states = np.vstack([states, states[-1]])  # held at rest: the stay ending
+    inputs = np.vstack([inputs, [0.0, 0.0]])
+    labels = tuple(world.labels_at(p, tol=1e-9) for p in states[:, :2])
+    hand = Plan(status="sat", spec="G !a", horizon=len(states) - 1, loop=len(states) - 2, cells=(0,) * len(states),
+                labels=labels, states=states, inputs=inputs)
+    assert verify_plan(hand, world, parse("G !a")).ok  # a real plan, by the verifier
+    # ... which the abstraction cannot describe: every crossing into the cell above the block needs two
+    # consecutive samples in the corner's quadrant
+    graph = abstract(world)
+    problem = ContinuousProblem.build(world.robot, graph)
+    start = graph.locate(np.array([4.0, 5.6]), tol=1e-9)
+    above = graph.locate(np.array([7.0, 7.0]), tol=1e-9)
+    assert len(start) == 1 and len(above) == 1 and above[0] in graph.adjacency[start[0]]
+    for k in range(1, 15):
+        assert not check(problem, [start[0]] * k + [above[0]] * (40 - k)).feasible
+
+
+@pytest.mark.parametrize("spec", ["G !a", "F b"])
+def test_an_abstract_unsat_that_the_real_paths_do_not_confirm_is_unknown(spec):
+    """Before: ``unsat`` ("the dynamics rule out every run"), a wrong answer (the plan above exists)."""
+    p = ltlplan.plan(_world(5.6, 2.3), spec, timeout=6)
+    assert p.status != "unsat"
+    if p.status == "sat":  # found on the relaxation: verified like any plan
+        assert verify_plan(p, _world(5.6, 2.3), parse(spec)).ok
+    else:
+        assert p.stats.stopped_in == "unsat_check"
+
+
+@pytest.mark.parametrize("spec", ["F a", "G F a & G F b"])
+def test_a_real_collision_is_still_proven(spec):
+    v, y0 = 2.8, 5.0
+    assert v * v / 2 > 6 - 4  # no stop before the block
+    tau = v - math.sqrt(v * v - 2 * (6 - 4))  # x reaches 6 braking fully
+    t1 = math.ceil(tau / DT - 1e-9)
+    assert t1 == 5 and (t1 * DT) ** 2 / 2 < 1 - 1e-9 and (v + t1 * DT) * DT < 2  # at most 0.5 m sideways
+    assert _over_the_block(y0, v) is None  # the oracle agrees: no way above it
+    p = ltlplan.plan(_world(y0, v), spec, timeout=30)
+    assert p.status == "unsat" and p.stats.unsat_reason == "the dynamics rule out every run"
+    assert p.stats.unsat_lemmas
+
+
+def test_the_relaxation_keeps_only_the_samples_cell_rows():
+    world = _world(5.0, 0.0)
+    graph = abstract(world)
+    problem = ContinuousProblem.build(world.robot, graph)
+    relaxed = relaxed_problem(problem)
+    assert relaxed.samples_only and relaxed.margin == 0.0 and problem.margin > 0
+    n = len(graph.cells)
+    adj = complete_adjacency(n)
+    assert all(set(adj[i]) == set(range(n)) - {i} for i in range(n))
+    # a jump between cells that share no face is a candidate of the relaxation (not of the problem)
+    far = next((i, j) for i in range(n) for j in range(n) if i != j and j not in graph.adjacency[i])
+    with pytest.raises(ValueError, match="not adjacent"):
+        check(problem, [far[0], far[1]])
+    check(relaxed, [far[0], far[1]])  # validated: its LP is solved (feasible or not)
