@@ -108,14 +108,17 @@ def test_the_fast_robot_has_a_plan_over_the_block_but_no_abstract_run():
 
 
 @pytest.mark.parametrize("spec", ["G !a", "F b"])
-def test_an_abstract_unsat_that_the_real_paths_do_not_confirm_is_unknown(spec):
-    """Before: ``unsat`` ("the dynamics rule out every run"), a wrong answer (the plan above exists)."""
-    p = ltlplan.plan(_world(5.6, 2.3), spec, timeout=6)
-    assert p.status != "unsat"
-    if p.status == "sat":  # found on the relaxation: verified like any plan
-        assert verify_plan(p, _world(5.6, 2.3), parse(spec)).ok
-    else:
-        assert p.stats.stopped_in == "unsat_check"
+def test_an_abstract_unsat_is_checked_on_the_relaxation_which_finds_the_plan(spec):
+    """Before: ``unsat`` ("the dynamics rule out every run"), a wrong answer; now the relaxation's plan, verified."""
+    world = _world(5.6, 2.3)
+    p = ltlplan.plan(world, spec, timeout=30)
+    assert p.status == "sat" and verify_plan(p, world, parse(spec)).ok
+    assert p.states[0, 2] == 2.3 and np.any(p.states[:, 0] > 6)  # it does go past the block's face
+
+
+def test_an_abstract_unsat_the_relaxation_cannot_settle_in_time_is_unknown():
+    p = ltlplan.plan(_world(5.6, 2.3), "G F a & G F b", timeout=6)  # the abstraction says unsat in < 1 s
+    assert p.status == "unknown" and p.stats.stopped_in == "unsat_check"
 
 
 @pytest.mark.parametrize("spec", ["F a", "G F a & G F b"])
@@ -136,7 +139,7 @@ def test_the_relaxation_keeps_only_the_samples_cell_rows():
     graph = abstract(world)
     problem = ContinuousProblem.build(world.robot, graph)
     relaxed = relaxed_problem(problem)
-    assert relaxed.samples_only and relaxed.margin == 0.0 and problem.margin > 0
+    assert relaxed.samples_only and not problem.samples_only and relaxed.margin == problem.margin
     n = len(graph.cells)
     adj = complete_adjacency(n)
     assert all(set(adj[i]) == set(range(n)) - {i} for i in range(n))

@@ -18,10 +18,20 @@ built here: each sample ``p_t`` (t >= 1) lies in a cell whose labels are its
 letter (a sample of a plan is on no boundary of a region of the formula),
 consecutive samples in *any* two cells (the complete graph: a segment may
 pass through others), with only the cell rows of the samples (no segment or
-arc rows) and no margin; the dynamics, bounds, ``x_0 = x̄`` and the ending
-are the real ones.  So when the same search over the relaxation proves every
-bound infeasible, no plan exists; and a feasible candidate of it is a
-trajectory that the verifier judges like any other.
+arc rows); the dynamics, bounds, ``x_0 = x̄`` and the ending are the real
+ones.  So when the same search over the relaxation proves every bound
+infeasible, no plan exists — up to the margin δ, which the relaxation keeps
+(``default_margin``: 10⁻⁶ of the workspace's scale; a plan whose samples all
+come within δ of a region's boundary is not covered, and without the margin
+the relaxation's LPs put samples *on* boundaries, which the verifier
+refuses, candidate after candidate).  A feasible candidate of the
+relaxation is a trajectory that the verifier judges like any other.
+
+Measured: the wrong ``unsat`` above and a second one in
+``python -m benchmarks.moving_starts 40`` (problem 10: a start at
+(6.77, 1.08) beside a wedge cell, moving at (0.69, −0.57) m/s, ``!b U a``)
+are ``unknown`` now; the proven collisions of
+``tests/test_planner_relaxed.py`` stay ``unsat`` (1–1.5 s).
 """
 
 from __future__ import annotations
@@ -37,5 +47,5 @@ def complete_adjacency(n: int) -> list[tuple[int, ...]]:
 
 
 def relaxed_problem(problem: ContinuousProblem) -> ContinuousProblem:
-    """``problem`` with only the samples' cell rows (no segment or arc rows) and no margin."""
-    return dataclasses.replace(problem, samples_only=True, margin=0.0)
+    """``problem`` with only the samples' cell rows (no segment or arc rows)."""
+    return dataclasses.replace(problem, samples_only=True)
