@@ -302,12 +302,13 @@ def test_stlpy_world_is_the_published_scenario(stem):
 # -- thin cells: the documented limit (docs/design.md, "Thin cells") ------------------------------------
 
 
-def test_a_cell_thinner_than_one_step_is_the_documented_limit():
+def test_a_cell_thinner_than_one_step_is_crossed_by_the_relaxation():
     # A 0.05 m strip `paint` crosses the corridor; F goal does not mention it, so by the semantics a robot
     # may cross it between two samples. This robot moves at 2 m/s (dt 1) and can change its speed by at
     # most 0.02 m/s per step: every sample lands 2 m from the last, so none can fall inside the strip. A
-    # plan exists (drive straight through), but the planner puts a sample in every cell it crosses, and
-    # the strip is a cell of its own: the answer is not sat — and it must never be a wrong sat either.
+    # plan exists (drive straight through), but the cell abstraction puts a sample in every cell it
+    # crosses, and the strip is a cell of its own: the abstraction rules out every run. That claim is
+    # checked on the relaxation (planner/relaxed.py), whose candidates may jump cells: it finds the plan.
     corridor = {
         "workspace": {"box": [[0, 12], [0, 2]]},
         "regions": {"goal": {"box": [[9, 12], [0, 2]]}},
@@ -315,9 +316,15 @@ def test_a_cell_thinner_than_one_step_is_the_documented_limit():
     }
     striped = {**corridor, "regions": {**corridor["regions"], "paint": {"box": [[4.0, 4.05], [0, 2]]}}}
     formula = parse("F goal")
-    assert ltlplan.plan(World.from_dict(striped), formula, free_end=True, mode="shortest", timeout=5).status != "sat"
-    # Without the strip the same robot plans at once: the strip alone is what the planner cannot cross.
-    assert ltlplan.plan(World.from_dict(corridor), formula, free_end=True, mode="shortest", timeout=5).status == "sat"
+    world = World.from_dict(striped)
+    for mode in ("shortest", "first"):
+        p = ltlplan.plan(world, formula, free_end=True, mode=mode, timeout=20)
+        assert p.status == "sat" and verify_plan(p, world, formula).ok
+        assert not any("paint" in letter for letter in p.labels)  # no sample in the strip: it was jumped
+    # Ending at rest is impossible: stopping from 2 m/s at 0.02 m/s² takes 100 m, the corridor is 12 m.
+    assert 2.0 ** 2 / (2 * 0.02) > 12
+    p = ltlplan.plan(world, formula, timeout=20)
+    assert p.status == "unsat" and p.stats.unsat_reason == "the dynamics rule out every run"
 
 
 @pytest.mark.parametrize("name", sorted(NO_PLAN))

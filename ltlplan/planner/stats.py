@@ -37,7 +37,9 @@ class PlanStats:
       ``formulation``: the LP formulation the run solved with (``"sparse"`` or
       ``"condensed"``: :func:`ltlplan.planner.search.plan`'s formulation race);
     * the bounds: ``lower_bound`` — every bound below it is proven to have no
-      plan (0: none proven); ``first_horizon`` and ``time_first_plan_s`` — the
+      plan *of the cell abstraction* (0: none proven; a robot fast enough to
+      cross a wedge cell's corner between two samples may have a shorter
+      one: :mod:`ltlplan.planner.relaxed`); ``first_horizon`` and ``time_first_plan_s`` — the
       bound and time of the first verified plan of the first mode's timing
       search (before shortening), ``timing_visits`` its cell visits,
       ``timing_shapes_timed_out`` the endings (at rest, lasso) it gave up on
