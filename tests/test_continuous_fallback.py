@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import highspy
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -50,3 +51,25 @@ def test_an_lp_undecided_by_every_method_is_a_solver_error():
     session._run = Undecided(session, 99)
     with pytest.raises(SolverError, match="could not decide"):
         session.solve(bounds)
+
+
+@pytest.mark.parametrize("fails, reloaded", [(1, False), (2, True), (3, True), (4, True)])
+def test_after_the_primal_or_ipm_fallbacks_the_session_solves_on_a_fresh_instance(fails, reloaded):
+    # Robustness sweep 3: the warm run after a primal-simplex fallback crashed the process inside
+    # Highs.run (SIGSEGV, highspy 1.16). The session now reloads its model after those fallbacks.
+    matrix, bounds = random_lp(3, True)
+    session = HighsSession(matrix)
+    session._run = Undecided(session, fails)
+    first = session.h
+    out = session.solve(bounds)
+    assert out.status == FEASIBLE and ("primal" in out.retries) == reloaded
+    assert (session.h is not first) == reloaded
+    rng = np.random.default_rng(fails)
+    for _ in range(6):  # the same session under other row bounds, warm again, against an independent solver
+        row_lo, row_hi, col_lo, col_hi = (np.array(b, float) for b in bounds)
+        shift = rng.normal(scale=2.0, size=len(row_hi))
+        other = (row_lo + np.where(np.isfinite(row_lo), shift, 0), row_hi + np.where(np.isfinite(row_hi), shift, 0),
+                 col_lo, col_hi)
+        expected = FEASIBLE if linprog_feasible(matrix, other) else INFEASIBLE
+        assert session.solve(other).status == expected
+    assert session.solve(bounds).status == FEASIBLE

@@ -88,9 +88,17 @@ class HighsSession:
 
     def __init__(self, matrix: sp.csc_matrix, *, presolve: bool = False) -> None:
         self._hs = highspy
+        self._matrix = matrix
+        self._presolve = "on" if presolve else "off"
+        self._rows = np.arange(matrix.shape[0], dtype=np.int32)
+        self._cols = np.arange(matrix.shape[1], dtype=np.int32)
+        self._load()
+
+    def _load(self) -> None:
+        """A fresh HiGHS instance holding the matrix (bounds and cost are set by each solve)."""
+        matrix = self._matrix
         h = _new_highs()
         # Small LPs re-solved many times: warm-started simplex without presolve, which also keeps dual rays.
-        self._presolve = "on" if presolve else "off"
         h.setOptionValue("presolve", self._presolve)
         h.setOptionValue("threads", 1)
         nrow, ncol = matrix.shape
@@ -104,8 +112,6 @@ class HighsSession:
             np.zeros(ncol, np.int32),  # integrality: all continuous
         )
         self.h = h
-        self._rows = np.arange(nrow, dtype=np.int32)
-        self._cols = np.arange(ncol, dtype=np.int32)
         self._cost = np.zeros(ncol)
         self._limit = float("inf")  # the time_limit option as last set
         self._has_basis = False  # whether the next run starts from the basis of an earlier one
@@ -186,15 +192,22 @@ class HighsSession:
             finally:
                 h.setOptionValue("solver", "choose")
         seconds = time.perf_counter() - t0
-        if status == S.kOptimal:
-            return Outcome(FEASIBLE, np.array(h.getSolution().col_value), None, seconds, tuple(retries))
-        if status in (S.kInfeasible, S.kUnboundedOrInfeasible):
-            ray = None
-            if want_ray:
-                _, has, values = h.getDualRay()
-                ray = np.asarray(values, float) if has else None
-            return Outcome(INFEASIBLE, None, ray, seconds, tuple(retries))
-        raise SolverError(f"HiGHS could not decide the LP: {h.modelStatusToString(status)}")
+        try:
+            if status == S.kOptimal:
+                return Outcome(FEASIBLE, np.array(h.getSolution().col_value), None, seconds, tuple(retries))
+            if status in (S.kInfeasible, S.kUnboundedOrInfeasible):
+                ray = None
+                if want_ray:
+                    _, has, values = h.getDualRay()
+                    ray = np.asarray(values, float) if has else None
+                return Outcome(INFEASIBLE, None, ray, seconds, tuple(retries))
+            raise SolverError(f"HiGHS could not decide the LP: {h.modelStatusToString(status)}")
+        finally:
+            if set(retries) - {"cold", "reseeded"}:
+                # After the primal or interior-point fallbacks the instance is not re-solved: its next
+                # warm run crashed the process (SIGSEGV inside Highs.run, highspy 1.16; robustness
+                # sweep 3, a random n = 3 robot in a door puzzle). A new one holds the same model.
+                self._load()
 
     def _capped_run(self, deadline: float | None):
         """One run stopped after :data:`ITERATION_CAP` times (rows + columns) simplex iterations.
