@@ -113,3 +113,21 @@ def test_a_deadline_works_with_every_sat_back_end():
         with BmcEncoder(adjacency, labels, [0], f, solver=name) as enc:
             with pytest.raises(TimeoutError):
                 enc.solve(4, deadline=time.perf_counter() - 1)
+
+
+def test_an_infinite_timeout_with_a_bound_limit_starts_no_timer(monkeypatch):
+    # Sweep 3: every SAT call started threading.Timer(inf), whose thread died with OverflowError
+    # ("timestamp out of range"): 8-9 tracebacks on stderr, although the answer was right.
+    import math
+    import threading
+
+    errors = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: errors.append(args.exc_type))
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "regions": {"a": {"box": [[7, 9], [7, 9]]}},
+        "robot": {"model": "double_integrator", "dt": 1.0, "x0": [1, 1, 0, 0], "u_max": 1.0},
+    })
+    p = ltlplan.plan(world, "F a", timeout=math.inf, max_horizon=3, mode="shortest")  # a goal 6 m away: K > 3
+    assert p.status == "unknown" and p.stats.stopped_in == "max_horizon"
+    assert p.stats.sat_calls > 0 and errors == []

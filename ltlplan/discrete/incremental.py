@@ -23,6 +23,7 @@ The specification is the subclass's: :class:`~ltlplan.discrete.bmc.BmcEncoder`
 
 from __future__ import annotations
 
+import math
 import random
 import threading
 import time
@@ -281,6 +282,8 @@ class PathEncoder:
         left = deadline - time.perf_counter()
         if left <= 0:
             raise TimeLimitReached("the time limit was reached before the SAT call", stage="sat")
+        if not math.isfinite(left):  # timeout=inf: no timer (threading.Timer(inf) dies in its thread)
+            return bool(self._solver.solve(assumptions=assumptions))
         timer = threading.Timer(left, self._interrupt)
         timer.start()
         try:
