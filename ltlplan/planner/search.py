@@ -65,6 +65,9 @@ DEFAULT_MODE = "first"
 #: The shortening of a timed plan may take max(SHORTEN_MIN_S, SHORTEN_FACTOR × the time to find it).
 SHORTEN_MIN_S = 1.0
 SHORTEN_FACTOR = 2.0
+#: Seconds per sample that the shortening leaves for the verification after it: ~2x the 1.1 ms measured on
+#: robustness sweep 3's 50 m corridor at dt 0.1 (K 1657: 1.9 s), which overran a 20 s limit by 17 s under load.
+VERIFY_S_PER_SAMPLE = 2e-3
 #: Each ending the timing search tries (at rest, then a lasso) may take this share of the time left.
 SHAPE_SHARE = 0.5
 #: How many times the product is searched again for a witness that touches, not crosses, its short visits.
@@ -389,7 +392,9 @@ class _Run:
                 # plan found in 0.4 s is not held back for seconds of shortening (maze4 at dt 0.5 under load:
                 # first plan 0.42 s, compression to 5.5 s; docs/benchmarks.md "Sampling rate").
                 budget = max(SHORTEN_MIN_S, SHORTEN_FACTOR * found_in)
-                timing = compress(problem, timing, deadline=min(self.deadline, time.perf_counter() + budget),
+                # The verification that follows is not cut by the time limit: shortening leaves it its time.
+                reserve = VERIFY_S_PER_SAMPLE * timing.K
+                timing = compress(problem, timing, deadline=min(self.deadline - reserve, time.perf_counter() + budget),
                                   admissible=admissible, session=session)
                 if max_horizon is not None and timing.K > max_horizon:
                     continue
