@@ -64,6 +64,7 @@ def test_after_the_primal_or_ipm_fallbacks_the_session_solves_on_a_fresh_instanc
     out = session.solve(bounds)
     assert out.status == FEASIBLE and ("primal" in out.retries) == reloaded
     assert (session.h is not first) == reloaded
+    assert session.h.getOptionValue("simplex_strategy")[1] == 1  # HiGHS's default, as the session was made
     rng = np.random.default_rng(fails)
     for _ in range(6):  # the same session under other row bounds, warm again, against an independent solver
         row_lo, row_hi, col_lo, col_hi = (np.array(b, float) for b in bounds)

@@ -35,8 +35,8 @@ ITERATION_CAP = 8
 UNDECIDED = "undecided"
 #: The clock deadlines are read on (a module attribute so that tests can move time).
 clock = time.perf_counter
-#: HiGHS ``simplex_strategy`` values.
-CHOOSE_SIMPLEX, PRIMAL_SIMPLEX = 0, 4
+#: HiGHS ``simplex_strategy`` values: its default (the serial dual simplex) and the primal simplex.
+DUAL_SIMPLEX, PRIMAL_SIMPLEX = 1, 4
 #: HiGHS ``random_seed`` of a cold retry after a cold first run (the default seed is 0).
 RETRY_SEED = 1
 
@@ -181,7 +181,7 @@ class HighsSession:
                     if status in decided:
                         break
             finally:  # also when the time limit cuts the chain: the session stays usable
-                h.setOptionValue("simplex_strategy", CHOOSE_SIMPLEX)
+                h.setOptionValue("simplex_strategy", DUAL_SIMPLEX)  # as the instance was made
                 h.setOptionValue("presolve", self._presolve)
         if status not in decided:  # last resort: the interior-point method (no warm start, rarely a ray)
             try:
