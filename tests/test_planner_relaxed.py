@@ -148,3 +148,12 @@ def test_the_relaxation_keeps_only_the_samples_cell_rows():
     with pytest.raises(ValueError, match="not adjacent"):
         check(problem, [far[0], far[1]])
     check(relaxed, [far[0], far[1]])  # validated: its LP is solved (feasible or not)
+
+
+def test_progress_says_when_the_unsat_is_being_checked():
+    seen = []
+    p = ltlplan.plan(_world(5.6, 2.3), "F b", timeout=30, progress=seen.append)
+    assert p.status == "sat"
+    flags = [info["unsat_check"] for info in seen]
+    assert flags[0] is False and flags[-1] is True  # the abstraction's search, then the relaxation's
+    assert flags == sorted(flags)  # once checking, it stays so

@@ -166,7 +166,8 @@ class _Progress:
         if time.perf_counter() - self.start < 1.0:
             return
         sys.stderr.write(
-            f"\rbound {info['bound']}  iterations {info['iterations']}  LPs {info['lp_calls']}  "
+            ("\rchecking the unsat on the real paths: " if info.get("unsat_check") else "\r")
+            + f"bound {info['bound']}  iterations {info['iterations']}  LPs {info['lp_calls']}  "
             f"clauses {info['clauses_learned']}  {info['elapsed_s']:.1f} s "
         )
         sys.stderr.flush()

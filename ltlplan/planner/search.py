@@ -116,7 +116,8 @@ def plan(
     ``max_horizon``, or a mission the dynamics cannot fly may run forever.
     ``graph`` may pass a precomputed abstraction of ``world`` (a
     :class:`~ltlplan.abstraction.CellGraph`); ``progress`` is
-    called with a small status dict at each new bound; ``seed`` randomizes
+    called with a small status dict at each new bound (``unsat_check`` true
+    while an unsat of the abstraction is checked on the real paths); ``seed`` randomizes
     the SAT solver's preferred phases; ``explain_method`` is CON-PLAN's
     counterexample strategy (:data:`EXPLAIN_METHODS`), ``encoding`` forces
     the BMC or the reach-avoid encoding (:data:`ENCODINGS`).
@@ -435,7 +436,8 @@ class _Run:
                         tally.lower_bound = upper.horizon
                         return self.restamp(upper, upper.horizon)
                     if progress is not None:
-                        progress({"bound": K, "elapsed_s": tally.elapsed(), **tally.freeze().as_dict()})
+                        progress({"bound": K, "elapsed_s": tally.elapsed(), "unsat_check": self.relaxed,
+                                  **tally.freeze().as_dict()})
                     for t in sorted(forced):  # a step the dynamics force is restricted like step 0
                         if t <= K and t not in restricted:
                             enc.restrict_step(t, forced[t])
