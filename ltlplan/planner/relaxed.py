@@ -27,11 +27,12 @@ the relaxation's LPs put samples *on* boundaries, which the verifier
 refuses, candidate after candidate).  A feasible candidate of the
 relaxation is a trajectory that the verifier judges like any other.
 
-Measured: the wrong ``unsat`` above and a second one in
+Measured: the wrong ``unsat`` above (``G !a``, ``F b``) and a second one in
 ``python -m benchmarks.moving_starts 40`` (problem 10: a start at
 (6.77, 1.08) beside a wedge cell, moving at (0.69, −0.57) m/s, ``!b U a``)
-are ``unknown`` now; the proven collisions of
-``tests/test_planner_relaxed.py`` stay ``unsat`` (1–1.5 s).
+are planned on the relaxation now (sat, verified, in 1.2–1.6 s); the
+proven collisions of ``tests/test_planner_relaxed.py`` stay ``unsat``
+(1–1.5 s); a relaxation that runs out of time answers ``unknown``.
 """
 
 from __future__ import annotations

@@ -14,7 +14,8 @@
             else:
                 for each lemma of CON-PLAN.explain(ρ): # sound clauses over (step, cell) literals
                     add it where it holds (LemmaStore)
-        if no path of any bound > K satisfies the clauses: return unsat  # the dynamics rule out every run
+        if no path of any bound > K satisfies the clauses:  # the dynamics rule out every run of the cells:
+            the same loop on the relaxation of the real paths (planner/relaxed.py): its sat, or unsat
     return unknown
 
 The SAT side is one incremental solver for the whole run, so learned clauses
@@ -42,9 +43,9 @@ from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
 from ltlplan.planner.coasting import settled_visits, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
-from ltlplan.planner.relaxed import complete_adjacency, relaxed_problem
-from ltlplan.planner.race import race
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
+from ltlplan.planner.race import race
+from ltlplan.planner.relaxed import complete_adjacency, relaxed_problem
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import collapse, compress, estimate, expand, retime, shape_loop_visit
