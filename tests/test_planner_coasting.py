@@ -205,3 +205,23 @@ def test_a_robot_that_cannot_rest_in_its_goal_passes_it_and_rests_where_it_can(s
     assert any("goal" in letter for letter in plan.labels)
     assert plan.loop == plan.horizon - 1 and np.allclose(plan.states[-1], plan.states[-2])  # at rest
     assert np.all(np.abs(plan.states[-1, :2]) <= 1 + 1e-6) and "goal" not in plan.labels[-1]
+
+
+def test_the_spring_rests_only_where_its_spring_can_be_held():
+    """Its equilibria are p = u, |u| <= 1: a cell has one iff it meets [-1, 1]^2 (shapely decides that here)."""
+    from shapely.geometry import Polygon, box
+
+    from ltlplan.planner.coasting import rests_in
+
+    world = _spring_world()
+    graph = abstract(world)
+    robot, arrays = world.robot, LpArrays.of(world.robot)
+    held = box(-1, -1, 1, 1)
+    verdicts = [rests_in(robot, arrays, c) for c in graph.cells]
+    assert verdicts == [Polygon(c.vertices).convex_hull.intersects(held) for c in graph.cells]
+    assert not all(verdicts) and any(verdicts)
+    goal = graph.locate(np.array([1.75, 0.0]), tol=1e-9)
+    assert goal and not any(verdicts[c] for c in goal)
+    # a double integrator rests anywhere
+    di = _world([2, 2, 0, 0])
+    assert all(rests_in(di.robot, LpArrays.of(di.robot), c) for c in abstract(di).cells)

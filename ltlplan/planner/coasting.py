@@ -97,6 +97,26 @@ def _stop(robot, arrays, box, T: int, x0: np.ndarray, time_limit: float = np.inf
     return res.x[:nx].reshape(S + 1, n) if res.status == 0 else None
 
 
+def rests_in(robot, arrays, cell) -> bool:
+    """Whether the robot has an equilibrium in ``cell``: ``x = A x + B w``, ``|w|_∞ <= ū``, the state bounds, ``P x`` in the cell.
+
+    A necessary condition for the at-rest ending in that cell (one small LP):
+    a mass on a spring rests only where its spring can be held, never in a
+    goal beyond ū / k.
+    """
+    A, B = np.asarray(robot.A, float), np.asarray(robot.B, float)
+    n, m = B.shape
+    pos = list(robot.position)
+    A_eq = np.hstack([np.eye(n) - A, -B])
+    P = np.zeros((len(pos), n))
+    P[range(len(pos)), pos] = 1.0
+    A_ub = np.hstack([cell.A @ P, np.zeros((len(cell.b), m))])
+    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
+              for a, b in zip(arrays.lower, arrays.upper)] + [(-robot.u_max, robot.u_max)] * m
+    res = linprog(np.zeros(n + m), A_ub=A_ub, b_ub=cell.b, A_eq=A_eq, b_eq=np.zeros(n), bounds=bounds, method="highs")
+    return res.status != 2  # 2: infeasible; anything else (a numerical failure too) keeps the ending
+
+
 def quickest_stop(robot, arrays, box, *, start: np.ndarray | None = None, lead=(), limit: int = STOP_LIMIT,
                   probe_limit: bool = False, deadline: float | None = None) -> np.ndarray | None:
     """The states of a quickest stop from ``start`` (default x̄; shape ``(T* + 1, n)``), or None within ``limit`` steps.

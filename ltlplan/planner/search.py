@@ -41,7 +41,7 @@ from ltlplan.discrete.choose import ENCODINGS
 from ltlplan.discrete.ltlf import SEMANTICS, graph_satisfiable_ltlf, warn_meaningless
 from ltlplan.errors import SolverError, SpecError
 from ltlplan.planner import quality
-from ltlplan.planner.coasting import settled_visits, stopping_visits
+from ltlplan.planner.coasting import rests_in, settled_visits, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.race import race
@@ -363,6 +363,8 @@ class _Run:
         problem, session = self.problem, self.session
         try:
             for timed, shape in tried:
+                if shape.get("rest") and not rests_in(problem.robot, problem.arrays, problem.cells[timed[-1]]):
+                    continue  # no equilibrium in the last cell: the settle ending is next
                 settle = bool(shape.get("settle"))  # time with a free end, then append the robot's stop
                 ending, words = (dict(loop_visit=None), self.word_check(free_end=True)) if settle else (shape, admissible)
                 guide = {} if words is None else duration_guide(problem, self.formula, witness, timed, ending, words)
