@@ -383,8 +383,8 @@ def test_the_guide_only_steps_in_when_the_estimate_breaks_the_word():
 def test_an_ending_that_runs_out_of_its_share_of_time_does_not_end_the_run(monkeypatch):
     # A robot that can never come to rest would keep the at-rest timing growing until the time limit
     # (a random system of the robustness sweep: unknown after 30 s in the timing search, the exact search
-    # never run).  Each ending gets half of the time left: here every at-rest timing is made to burn its share
-    # (the witness's own, and the one after a free end and a stop), and the lasso ending still answers.
+    # never run).  Each ending gets half of the time left: here the at-rest one is made to burn its share,
+    # and the lasso ending still answers.
     import ltlplan
     import ltlplan.planner.search as search
     from ltlplan.planner import verify_plan
@@ -404,7 +404,7 @@ def test_an_ending_that_runs_out_of_its_share_of_time_does_not_end_the_run(monke
     formula = parse("F goal")
     p = ltlplan.plan(world, formula, timeout=4)
     assert p.status == "sat" and verify_plan(p, world, formula).ok
-    assert p.stats.timing_shapes_timed_out == 2 and p.stats.first_horizon is not None  # the lasso ending's plan
+    assert p.stats.timing_shapes_timed_out == 1 and p.stats.first_horizon is not None  # the lasso ending's plan
 
 
 def test_a_lasso_is_also_timed_with_one_lap_unrolled(monkeypatch):

@@ -362,9 +362,17 @@ class _Run:
         self.race_formulations(visits, tried[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
         try:
+            rests: dict[int, bool] = {}
             for timed, shape in tried:
-                if shape.get("rest") and not rests_in(problem.robot, problem.arrays, problem.cells[timed[-1]]):
-                    continue  # no equilibrium in the last cell: the settle ending is next
+                if shape.get("rest") or shape.get("settle"):
+                    # At rest in the last cell if the robot has an equilibrium there, else the settle ending
+                    # (a free end, then where the robot can rest); never both: the settle ending's time would
+                    # come out of the lasso's and the exact search's.
+                    last = timed[-1]
+                    if last not in rests:
+                        rests[last] = rests_in(problem.robot, problem.arrays, problem.cells[last])
+                    if rests[last] == bool(shape.get("settle")):
+                        continue
                 settle = bool(shape.get("settle"))  # time with a free end, then append the robot's stop
                 ending, words = (dict(loop_visit=None), self.word_check(free_end=True)) if settle else (shape, admissible)
                 guide = {} if words is None else duration_guide(problem, self.formula, witness, timed, ending, words)

@@ -94,7 +94,9 @@ def shapes(visits, loop_visit, *, free_end: bool) -> list[tuple[tuple[int, ...],
     ``dict(settle=True)`` is no ending of ``retime``: the visits timed with a
     free end, then the robot's quickest stop from where that leaves it
     (:func:`~ltlplan.planner.coasting.settled_visits`), for a robot that
-    cannot come to rest in the witness's last cell.
+    cannot come to rest in the witness's last cell (the planner runs it
+    instead of the at-rest ending when that cell holds no equilibrium,
+    :func:`~ltlplan.planner.coasting.rests_in`).
     """
     out = []
     if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
