@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import ltlplan
@@ -157,3 +159,77 @@ def test_progress_says_when_the_unsat_is_being_checked():
     flags = [info["unsat_check"] for info in seen]
     assert flags[0] is False and flags[-1] is True  # the abstraction's search, then the relaxation's
     assert flags == sorted(flags)  # once checking, it stays so
+
+
+def _open_box_plan_exists(x0, *, T: int = 40, lo=0.0, hi=10.0, goal=(7.0, 9.0), margin=0.02) -> bool:
+    """Whether a plan of ``F a`` that ends at rest exists in the open box, by construction (an LP from the math).
+
+    Sufficient, not necessary: samples and the arc's middle control points ``p_t + dt v_t / 2`` in the box
+    shrunk by ``margin`` (the arc lies in the hull of its control points, the box is convex), one sample in
+    ``a`` shrunk by ``margin``, at rest at step T.
+    """
+    A1, B1 = np.array([[1.0, DT_OPEN], [0.0, 1.0]]), np.array([DT_OPEN * DT_OPEN / 2, DT_OPEN])
+    nx, nu = 4 * (T + 1), 2 * T
+    N = nx + nu
+
+    def var(t, i):
+        return 4 * t + i
+
+    eq, rhs = [], []
+    for t in range(T):
+        for axis in range(2):
+            for r in range(2):
+                row = np.zeros(N)
+                row[var(t + 1, axis + 2 * r)] = 1.0
+                for c in range(2):
+                    row[var(t, axis + 2 * c)] -= A1[r, c]
+                row[nx + 2 * t + axis] = -B1[r]
+                eq.append(row)
+                rhs.append(0.0)
+    ub, ubr = [], []
+    for t in range(T):  # the middle control point p_t + (dt / 2) v_t, both coordinates, in the shrunk box
+        for axis in range(2):
+            for sign in (1.0, -1.0):
+                row = np.zeros(N)
+                row[var(t, axis)], row[var(t, axis + 2)] = sign, sign * DT_OPEN / 2
+                ub.append(row)
+                ubr.append(sign * (hi - margin) if sign > 0 else -(lo + margin))
+    bounds = [(lo + margin, hi - margin)] * 2 + [(None, None)] * 2
+    bounds = bounds * (T + 1) + [(-1, 1)] * nu
+    bounds[:4] = [(x0[0], x0[0]), (x0[1], x0[1]), (x0[2], x0[2]), (x0[3], x0[3])]
+    bounds[var(T, 2)] = bounds[var(T, 3)] = (0.0, 0.0)
+    for t in range(1, T + 1):
+        b = list(bounds)
+        b[var(t, 0)] = b[var(t, 1)] = (goal[0] + margin, goal[1] - margin)
+        res = linprog(np.zeros(N), A_ub=np.array(ub), b_ub=ubr, A_eq=np.array(eq), b_eq=rhs, bounds=b, method="highs")
+        if res.status == 0:
+            return True
+    return False
+
+
+DT_OPEN = 0.5
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.floats(1.0, 9.0), st.floats(1.0, 9.0), st.floats(-4.0, 4.0), st.floats(-4.0, 4.0))
+def test_an_unsat_of_a_fast_start_is_never_contradicted_by_a_constructed_plan(px, py, vx, vy):
+    """A start anywhere in an open 10 × 10 box at up to 4 m/s, ``F a``: an ``unsat`` must have no plan.
+
+    The oracle builds plans from the math (a sufficient LP, no code shared with the planner); a sat is verified.
+    """
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "regions": {"a": {"box": [[7, 9], [7, 9]]}},
+        "robot": {"model": "double_integrator", "dt": DT_OPEN, "x0": [px, py, vx, vy], "u_max": 1.0},
+    })
+    p = ltlplan.plan(world, "F a", timeout=20)
+    if p.status == "unsat":
+        assert not _open_box_plan_exists((px, py, vx, vy))
+    elif p.status == "sat":
+        assert verify_plan(p, world, parse("F a")).ok
+
+
+def test_the_constructed_plan_oracle_is_not_vacuous():
+    assert _open_box_plan_exists((2.0, 2.0, 0.0, 0.0))  # from rest: a plan exists and the LP finds it
+    assert _open_box_plan_exists((5.0, 5.0, 1.0, 1.0))
+    assert not _open_box_plan_exists((8.0, 5.0, 4.0, 0.0))  # 4 m/s, 2 m from the wall, 8 m to stop
