@@ -233,3 +233,27 @@ def test_the_constructed_plan_oracle_is_not_vacuous():
     assert _open_box_plan_exists((2.0, 2.0, 0.0, 0.0))  # from rest: a plan exists and the LP finds it
     assert _open_box_plan_exists((5.0, 5.0, 1.0, 1.0))
     assert not _open_box_plan_exists((8.0, 5.0, 4.0, 0.0))  # 4 m/s, 2 m from the wall, 8 m to stop
+
+
+@pytest.mark.parametrize("dt", [0.5, 0.25])
+def test_a_collision_with_a_wall_thinner_than_a_step_is_proven_on_the_finer_grid(dt):
+    """Sweep 3's "braking impossible": 2 m/s towards a 0.5 m wall 0.5 m ahead (x ∈ [7, 7.5], y ∈ [0, 8]).
+
+    The math: stopping takes v² / 2ū = 2 m > 0.5 m, and going round the wall's end (y = 8, 4 m away)
+    before reaching it would need (4 m) / (the 0.5 s until x = 7) far beyond ū = 1.  Its samples can jump
+    the wall (1 m a step at dt 0.5), so the plain relaxation cannot prove it; on dt / 4 they cannot.
+    """
+    v, gap, side = 2.0, 0.5, 4.0
+    assert v * v / 2 > gap
+    t_wall = v - math.sqrt(v * v - 2 * gap)  # braking fully, x reaches the wall
+    assert t_wall ** 2 / 2 < side  # the most it can move sideways by then
+    world = World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 10]]},
+        "obstacles": [{"name": "wall", "box": [[7, 7.5], [0, 8]]}],
+        "regions": {"b": {"box": [[0, 1], [8, 9]]}, "goal": {"box": [[8.5, 10], [0, 1.5]]}},
+        "robot": {"model": "double_integrator", "dt": dt, "x0": [6.5, 4.0, v, 0.0], "u_max": 1.0},
+    })
+    for spec in ("F b", "F goal"):
+        p = ltlplan.plan(world, spec, timeout=30)
+        assert p.status == "unsat" and p.stats.unsat_reason == "the dynamics rule out every run"
+        assert p.stats.unsat_lemmas[0].startswith("(steps of dt / 4")

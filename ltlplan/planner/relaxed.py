@@ -37,9 +37,24 @@ proven collisions of ``tests/test_planner_relaxed.py`` stay ``unsat``
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
+import time
 
-from ltlplan.continuous import ContinuousProblem
+from ltlplan.continuous import ContinuousProblem, LpSession
+from ltlplan.planner.start import forced_cells
+from ltlplan.planner.witnesses import stutter_invariant
+from ltlplan.spec import atoms
+from ltlplan.world.models import Robot, double_integrator, single_integrator
+
+#: The finer time grid of the refined relaxation: dt / REFINE.
+REFINE = 4
+#: The refined relaxation may take max(REFINED_MIN_S, REFINED_FACTOR × the run's time so far), at most
+#: REFINED_SHARE of the time left, before the plain one runs: its proofs come at once (0.4-1 s on sweep 3's
+#: collisions) and its misses are slow (a mission that has a plan: 7 s of 15 before the plain relaxation
+#: found it in 1.3 s).
+REFINED_MIN_S, REFINED_FACTOR, REFINED_SHARE = 2.0, 4.0, 0.5
 
 
 def complete_adjacency(n: int) -> list[tuple[int, ...]]:
@@ -50,3 +65,81 @@ def complete_adjacency(n: int) -> list[tuple[int, ...]]:
 def relaxed_problem(problem: ContinuousProblem) -> ContinuousProblem:
     """``problem`` with only the samples' cell rows (no segment or arc rows)."""
     return dataclasses.replace(problem, samples_only=True)
+
+
+class Admitted(Exception):
+    """The refined relaxation has a feasible candidate: it proves nothing (and it has no plan to offer)."""
+
+
+def refined_robot(robot: Robot, r: int) -> Robot | None:
+    """The robot sampled r times as often (a model with a time step), or None for a system without one.
+
+    A plan's samples and the points of its path at the times ``t + k dt / r``
+    are a trajectory of this robot: the held input is one admissible input
+    sequence of it, and the state bounds, which are boxes, hold between
+    samples of a double integrator (its velocity moves linearly) and of a
+    single integrator (the state is the position, in the free space).
+    """
+    makers = {"double_integrator": double_integrator, "single_integrator": single_integrator}
+    if robot.model not in makers or robot.dt is None:
+        return None
+    A, B = makers[robot.model](len(robot.position), robot.dt / r)
+    return dataclasses.replace(robot, A=A, B=B, dt=robot.dt / r)
+
+
+def relaxed_run(run, *, refine: int = 1):
+    """``run`` (a :class:`~ltlplan.planner.search._Run`) over the relaxation: same counts and world.
+
+    ``refine = 1``: the relaxation above, whose feasible candidates are
+    verified as plans.  ``refine = r > 1``: the same on the robot sampled r
+    times as often (:func:`refined_robot`), for formulas without ``X`` under
+    LTL (the path's labels between samples are the samples' letters up to
+    stuttering, so a plan's refined word satisfies such a formula), with no
+    margin (a path point between samples may come arbitrarily close to a
+    boundary it crosses): a proof device only — a feasible candidate of it
+    raises :class:`Admitted`.  Its steps are shorter than a thin wall, which
+    the samples of the plain relaxation can jump: a double integrator at 2 m/s
+    towards a 0.5 m wall at dt 0.5 (sweep 3's "braking impossible") is proven
+    to collide in 0.5 s on dt / 4, while the plain relaxation's candidates
+    jump the wall, fail verification one by one and leave it ``unknown``.
+    None when the robot or the formula admit no refinement.
+    """
+    relaxed = copy.copy(run)
+    relaxed.relaxed = "refined" if refine > 1 else "samples"
+    relaxed.adjacency = complete_adjacency(len(run.cells))
+    if refine == 1:
+        relaxed.problem = relaxed_problem(run.problem)
+    else:
+        robot = refined_robot(run.robot, refine)
+        if robot is None or run.ltlf or not stutter_invariant(run.formula):
+            return None
+        relaxed.robot, relaxed.world = robot, dataclasses.replace(run.world, robot=robot)
+        relaxed.forced, relaxed.letters = forced_cells(relaxed.world, run.graph, robot)
+        if run.start_letter is not None:
+            relaxed.letters[0] = run.start_letter
+        relaxed.problem = ContinuousProblem.build(robot, run.graph, samples_only=True, margin=0.0,
+                                                  formulation=run.problem.formulation, atoms=atoms(run.formula),
+                                                  objective=run.problem.objective)
+        now, spent = time.perf_counter(), run.tally.elapsed()
+        relaxed.deadline = now + min(max(REFINED_MIN_S, REFINED_FACTOR * spent), REFINED_SHARE * max(0.0, run.deadline - now))
+    relaxed.session = LpSession(relaxed.problem, deadline=relaxed.deadline)
+    return relaxed
+
+
+def confirm_unsat(run, search: dict):
+    """The answer for an ``unsat`` of the abstraction: the refined relaxation's proof, else the plain relaxation's answer.
+
+    ``search``: the keywords of ``_Run.exact_search`` after ``upper``.
+    """
+    fine = relaxed_run(run, refine=REFINE)
+    if fine is not None:
+        try:
+            answer = fine.exact_search(None, **search)
+        except Admitted:
+            answer = None
+        if answer is not None and answer.status == "unsat":
+            lemmas = run.tally.unsat_lemmas
+            run.tally.unsat_lemmas = [f"(steps of dt / {REFINE}: the path between samples)"] + list(lemmas)
+            return run.unsat(answer.stats.unsat_reason, math.ceil(answer.horizon / REFINE))
+        run.tally.stopped_in = run.tally.unsat_reason = None
+    return relaxed_run(run).exact_search(None, **search)

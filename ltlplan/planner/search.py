@@ -25,7 +25,6 @@ and theory lemmas carry over from bound to bound.  :func:`plan` is the entry;
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import itertools
 import time
@@ -45,7 +44,7 @@ from ltlplan.planner.coasting import rests_in, settled_visits, stopping_visits
 from ltlplan.planner.lemmas import LemmaStore
 from ltlplan.planner.plan import FREE, SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.planner.race import race
-from ltlplan.planner.relaxed import complete_adjacency, relaxed_problem
+from ltlplan.planner.relaxed import Admitted, confirm_unsat
 from ltlplan.planner.start import check_atoms, forced_cells, initial_cells
 from ltlplan.planner.stats import Tally
 from ltlplan.planner.timing import collapse, compress, estimate, expand, retime, shape_loop_visit
@@ -198,7 +197,7 @@ class _Run:
         if self.start_letter is not None:
             self.letters[0] = self.start_letter
         tally.cells, tally.edges = len(self.cells), len(self.graph.edges)
-        self.relaxed = False  # a search over the relaxation that checks an unsat (_Run.relaxation)
+        self.relaxed: str | bool = False  # "samples" / "refined": a search over planner.relaxed's relaxations
         self.problem: ContinuousProblem | None = None
         self.session: LpSession | None = None  # the LP layer's deadline, counts and caches, once the problem is built
 
@@ -447,7 +446,7 @@ class _Run:
                         tally.lower_bound = upper.horizon
                         return self.restamp(upper, upper.horizon)
                     if progress is not None:
-                        progress({"bound": K, "elapsed_s": tally.elapsed(), "unsat_check": self.relaxed,
+                        progress({"bound": K, "elapsed_s": tally.elapsed(), "unsat_check": bool(self.relaxed),
                                   **tally.freeze().as_dict()})
                     for t in sorted(forced):  # a step the dynamics force is restricted like step 0
                         if t <= K and t not in restricted:
@@ -472,9 +471,8 @@ class _Run:
                         if tally.verification_failures or tally.undecided_candidates:
                             return self.stopped("unproven", K)
                         if store.count and not self.relaxed:  # the abstraction's proof: now the real paths'
-                            return self.relaxation().exact_search(None, max_horizon=max_horizon,
-                                                                  explain_method=explain_method, encoding=encoding,
-                                                                  seed=seed, progress=progress)
+                            return confirm_unsat(self, dict(max_horizon=max_horizon, explain_method=explain_method,
+                                                            encoding=encoding, seed=seed, progress=progress))
                         tally.unsat_lemmas = store.describe(self.cells)
                         return self.unsat(UNSAT_DYNAMICS if store.count else UNSAT_GRAPH, K)
         except TimeLimitReached as exc:  # an LP or SAT call cut short has no answer: nothing learned from it
@@ -482,18 +480,6 @@ class _Run:
                 return self.restamp(upper, upper.horizon)
             return self.stopped(exc.stage, K)
         return self.stopped("max_horizon", max_horizon)
-
-    def relaxation(self) -> "_Run":
-        """This run over the relaxation of :mod:`~ltlplan.planner.relaxed` (same counts, deadline and world).
-
-        Its ``unsat`` is proven for the robot's real paths; a feasible candidate of it is verified as any
-        other plan; when time runs out first, ``stopped_in`` is ``"unsat_check"``.
-        """
-        relaxed = copy.copy(self)
-        relaxed.relaxed, relaxed.adjacency = True, complete_adjacency(len(self.cells))
-        relaxed.problem = relaxed_problem(self.problem)
-        relaxed.session = LpSession(relaxed.problem, deadline=self.deadline)
-        return relaxed
 
     def decide(self, enc, K: int, store: LemmaStore, explain_method: str) -> Plan | None:
         """The CEGAR loop at bound K: a verified plan, or None when bound K is proven to have none."""
@@ -523,6 +509,8 @@ class _Run:
                 tally.lp_calls += self.session.stats.calls - calls0
                 tally.time_lp_s += tally.elapsed() - t
             if result is not None and result.feasible:
+                if self.relaxed == "refined":
+                    raise Admitted  # a run of the finer relaxation: no proof from it, and no plan of the robot
                 found = self.verified(cand.cells, cand.loop, result)
                 if found is not None:
                     return found
