@@ -206,8 +206,12 @@ class HighsSession:
             if set(retries) - {"cold", "reseeded"}:
                 # After the primal or interior-point fallbacks the instance is not re-solved: its next
                 # warm run crashed the process (SIGSEGV inside Highs.run, highspy 1.16; robustness
-                # sweep 3, a random n = 3 robot in a door puzzle). A new one holds the same model.
+                # sweep 3, a random n = 3 robot in a door puzzle). A new one holds the same model,
+                # warm-started from the old one's basis when HiGHS takes it.
+                basis = h.getBasis() if status in decided else None
                 self._load()
+                if basis is not None and basis.valid:
+                    self._has_basis = self.h.setBasis(basis) == hs.HighsStatus.kOk
 
     def _capped_run(self, deadline: float | None):
         """One run stopped after :data:`ITERATION_CAP` times (rows + columns) simplex iterations.

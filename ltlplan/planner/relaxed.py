@@ -140,6 +140,7 @@ def confirm_unsat(run, search: dict):
         if answer is not None and answer.status == "unsat":
             lemmas = run.tally.unsat_lemmas
             run.tally.unsat_lemmas = [f"(steps of dt / {REFINE}: the path between samples)"] + list(lemmas)
+            run.tally.lower_bound = math.ceil(run.tally.lower_bound / REFINE)  # in the robot's own steps
             return run.unsat(answer.stats.unsat_reason, math.ceil(answer.horizon / REFINE))
         run.tally.stopped_in = run.tally.unsat_reason = None
     return relaxed_run(run).exact_search(None, **search)
