@@ -82,8 +82,7 @@ def _stop(robot, arrays, box, T: int, x0: np.ndarray, time_limit: float = np.inf
     x_lo, x_hi = np.tile(lo, S + 1), np.tile(hi, S + 1)
     x_lo[:n], x_hi[:n] = x0, x0  # the start may lie outside the box's rounding: it is given
     u = np.full(nu + m, float(robot.u_max))
-    bounds = np.column_stack([np.concatenate([x_lo, -u]), np.concatenate([x_hi, u])])
-    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in bounds]
+    bounds = _bounds(np.concatenate([x_lo, -u]), np.concatenate([x_hi, u]))
     A_ub = b_ub = None
     if lead:  # the lead's cells: c.A p_t <= c.b on the position columns of step t
         blocks, rhs = [], []
@@ -95,6 +94,11 @@ def _stop(robot, arrays, box, T: int, x0: np.ndarray, time_limit: float = np.inf
     res = linprog(np.zeros(nx + nu + m), A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs",
                   options=options)
     return res.x[:nx].reshape(S + 1, n) if res.status == 0 else None
+
+
+def _bounds(lo, hi) -> list[tuple[float | None, float | None]]:
+    """``linprog``'s bounds for the columns between ``lo`` and ``hi`` (None where infinite)."""
+    return [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lo, hi)]
 
 
 def rests_in(robot, arrays, cell) -> bool:
@@ -111,8 +115,7 @@ def rests_in(robot, arrays, cell) -> bool:
     P = np.zeros((len(pos), n))
     P[range(len(pos)), pos] = 1.0
     A_ub = np.hstack([cell.A @ P, np.zeros((len(cell.b), m))])
-    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
-              for a, b in zip(arrays.lower, arrays.upper)] + [(-robot.u_max, robot.u_max)] * m
+    bounds = _bounds(arrays.lower, arrays.upper) + [(-robot.u_max, robot.u_max)] * m
     res = linprog(np.zeros(n + m), A_ub=A_ub, b_ub=cell.b, A_eq=A_eq, b_eq=np.zeros(n), bounds=bounds, method="highs")
     return res.status != 2  # 2: infeasible; anything else (a numerical failure too) keeps the ending
 
@@ -242,11 +245,11 @@ def settled_visits(graph, session, timing, *, tol: float,
     :class:`~ltlplan.planner.timing.Timing` without a loop.
     """
     robot, arrays, cells = session.problem.robot, session.problem.arrays, session.problem.cells
-    limit = max(SETTLE_MIN, 2 * len(timing.cells))
+    limit, box = max(SETTLE_MIN, 2 * len(timing.cells)), _box(graph)
     for scale in SETTLE_SCALES:
         durations = [max(d, math.ceil(scale * d)) for d in timing.durations]
         lead = [cells[v] for v, d in zip(timing.visits, durations) for _ in range(d)]
-        states = quickest_stop(robot, arrays, _box(graph), lead=lead, limit=limit, probe_limit=True, deadline=deadline)
+        states = quickest_stop(robot, arrays, box, lead=lead, limit=limit, probe_limit=True, deadline=deadline)
         if states is not None:
             break
     else:

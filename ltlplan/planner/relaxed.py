@@ -43,9 +43,10 @@ import math
 import time
 
 from ltlplan.continuous import ContinuousProblem, LpSession
+from ltlplan.continuous.dynamics import LpArrays
+from ltlplan.planner.plan import UNSAT
 from ltlplan.planner.start import forced_cells
 from ltlplan.planner.witnesses import stutter_invariant
-from ltlplan.spec import atoms
 from ltlplan.world.models import Robot, double_integrator, single_integrator
 
 #: The finer time grid of the refined relaxation: dt / REFINE.
@@ -62,9 +63,16 @@ def complete_adjacency(n: int) -> list[tuple[int, ...]]:
     return [tuple(j for j in range(n) if j != i) for i in range(n)]
 
 
-def relaxed_problem(problem: ContinuousProblem) -> ContinuousProblem:
-    """``problem`` with only the samples' cell rows (no segment or arc rows)."""
-    return dataclasses.replace(problem, samples_only=True)
+def relaxed_problem(problem: ContinuousProblem, robot: Robot | None = None, *,
+                    margin: float | None = None) -> ContinuousProblem:
+    """``problem`` with only the samples' cell rows (no segment or arc rows), for ``robot`` and ``margin`` if given.
+
+    The cells, transitions and real rows do not depend on the robot; its LP arrays do.
+    """
+    changes = {} if robot is None else {"robot": robot, "arrays": LpArrays.of(robot)}
+    if margin is not None:
+        changes["margin"] = margin
+    return dataclasses.replace(problem, samples_only=True, **changes)
 
 
 class Admitted(Exception):
@@ -117,9 +125,7 @@ def relaxed_run(run, *, refine: int = 1):
         relaxed.forced, relaxed.letters = forced_cells(relaxed.world, run.graph, robot)
         if run.start_letter is not None:
             relaxed.letters[0] = run.start_letter
-        relaxed.problem = ContinuousProblem.build(robot, run.graph, samples_only=True, margin=0.0,
-                                                  formulation=run.problem.formulation, atoms=atoms(run.formula),
-                                                  objective=run.problem.objective)
+        relaxed.problem = relaxed_problem(run.problem, robot, margin=0.0)
         now, spent = time.perf_counter(), run.tally.elapsed()
         relaxed.deadline = now + min(max(REFINED_MIN_S, REFINED_FACTOR * spent), REFINED_SHARE * max(0.0, run.deadline - now))
     relaxed.session = LpSession(relaxed.problem, deadline=relaxed.deadline)
@@ -137,7 +143,7 @@ def confirm_unsat(run, search: dict):
             answer = fine.exact_search(None, **search)
         except Admitted:
             answer = None
-        if answer is not None and answer.status == "unsat":
+        if answer is not None and answer.status == UNSAT:
             lemmas = run.tally.unsat_lemmas
             run.tally.unsat_lemmas = [f"(steps of dt / {REFINE}: the path between samples)"] + list(lemmas)
             run.tally.lower_bound = math.ceil(run.tally.lower_bound / REFINE)  # in the robot's own steps

@@ -356,22 +356,15 @@ class _Run:
         tally = self.tally
         admissible = self.word_check()
         visits, loop_visit = collapse(witness.cells, witness.loop)
-        tried = shapes(visits, loop_visit, free_end=self.free_end)
+        # an at-rest ending is tried only where the robot can rest (one small LP)
+        ends_staying = loop_visit == len(visits) - 1 and not self.free_end
+        rests = not ends_staying or rests_in(self.robot, self.problem.arrays, self.cells[visits[-1]])
+        tried = shapes(visits, loop_visit, free_end=self.free_end, rests=rests)
         t0, calls0, verify0 = tally.elapsed(), self.session.stats.calls, tally.time_verify_s
         self.race_formulations(visits, tried[0][1])  # the session it keeps has the race's LPs in its count
         problem, session = self.problem, self.session
         try:
-            rests: dict[int, bool] = {}
             for timed, shape in tried:
-                if shape.get("rest") or shape.get("settle"):
-                    # At rest in the last cell if the robot has an equilibrium there, else the settle ending
-                    # (a free end, then where the robot can rest); never both: the settle ending's time would
-                    # come out of the lasso's and the exact search's.
-                    last = timed[-1]
-                    if last not in rests:
-                        rests[last] = rests_in(problem.robot, problem.arrays, problem.cells[last])
-                    if rests[last] == bool(shape.get("settle")):
-                        continue
                 settle = bool(shape.get("settle"))  # time with a free end, then append the robot's stop
                 ending, words = (dict(loop_visit=None), self.word_check(free_end=True)) if settle else (shape, admissible)
                 guide = {} if words is None else duration_guide(problem, self.formula, witness, timed, ending, words)

@@ -88,21 +88,21 @@ def word_check(formula: Formula, labels, letters: dict[int, frozenset[str]], *, 
     return admissible
 
 
-def shapes(visits, loop_visit, *, free_end: bool) -> list[tuple[tuple[int, ...], dict]]:
+def shapes(visits, loop_visit, *, free_end: bool, rests: bool = True) -> list[tuple[tuple[int, ...], dict]]:
     """The (visits, ending) pairs the timing search tries in turn for a witness's visits.
 
-    ``dict(settle=True)`` is no ending of ``retime``: the visits timed with a
-    free end, then the robot's quickest stop from where that leaves it
-    (:func:`~ltlplan.planner.coasting.settled_visits`), for a robot that
-    cannot come to rest in the witness's last cell (the planner runs it
-    instead of the at-rest ending when that cell holds no equilibrium,
-    :func:`~ltlplan.planner.coasting.rests_in`).
+    ``rests``: whether the robot has an equilibrium in the last visit
+    (:func:`~ltlplan.planner.coasting.rests_in`).  Without one, the at-rest
+    ending is replaced by ``dict(settle=True)``, no ending of ``retime``: the
+    visits timed with a free end, then the robot's quickest stop from where
+    that leaves it (:func:`~ltlplan.planner.coasting.settled_visits`).  Never
+    both: the settle ending's time would come out of the lasso's and the
+    exact search's.
     """
     out = []
     if loop_visit == len(visits) - 1:  # the witness ends by staying in its last cell
-        out.append((visits, dict(loop_visit=None) if free_end else dict(rest=True)))
-        if not free_end:
-            out.append((visits, dict(settle=True)))
+        ending = dict(loop_visit=None) if free_end else dict(rest=True) if rests else dict(settle=True)
+        out.append((visits, ending))
     out.append((visits, dict(loop_visit=loop_visit)))
     if loop_visit is not None and loop_visit < len(visits) - 1:
         # The same infinite word with one lap unrolled: the closure x_K = x_l then lies in the second lap,
