@@ -1,10 +1,10 @@
-"""The "Teams" benchmark: N robots × four missions × two time steps, ltlplan and two peers in one run.
+"""The "Teams" benchmark: N robots × six missions × two time steps, ltlplan and two peers in one run.
 
-``python -m benchmarks.teams [--sizes 2 4 8 16] [--dts 0.5 0.25] [--families ...] [--timeout S]
-[--milp-time-limit S] [--out teams.json] [--doc docs/benchmarks.md]`` runs the instances of
+``python -m benchmarks.teams [--sizes 2 4 8 16] [--dts 0.5 0.25] [--families ...] [--seeds 0 1 ...]
+[--timeout S] [--milp-time-limit S] [--out teams.json] [--doc docs/benchmarks.md]`` runs the instances of
 :mod:`benchmarks.scenarios.teams` (swap through doors, exchange around a central block, per-robot
-patrols, coverage) and records, per instance and solver, the status, the bound K, the wall time, the
-LP and SAT calls.  The solvers:
+patrols, coverage, a random field per seed, a corridor too narrow to pass) and records, per instance
+and solver, the status, the bound K, the wall time, the LP and SAT calls.  The solvers:
 
 * ``ltlplan`` — ``ltlplan.plan(world, formula)``, whatever the library does with a team world;
 * ``prioritized`` — the decoupled baseline built from our single-robot planner: each robot's part
@@ -15,7 +15,7 @@ LP and SAT calls.  The solvers:
   round-robin first (station s_j to robot r_(j mod N), ``G F rj.sj``), and the team plan is then
   checked against the original mission by the team verifier;
 * ``milp`` — the one-shot big-M MILP for teams (:mod:`benchmarks.peers.team_milp`), for the
-  reach-and-stay families (swap, corners) only.
+  reach-and-stay families (swap, corners, field, corridor) only.
 
 With ``--doc`` the block between ``<!-- BEGIN ltlplan-bench teams -->`` and its END marker in the
 document is regenerated (:func:`render`).  Not timed tests: tests run a tiny instance set and check
@@ -31,12 +31,12 @@ import sys
 import time
 from dataclasses import dataclass
 
-from benchmarks.scenarios.teams import FAMILIES, Scenario, scenario
+from benchmarks.scenarios.teams import FAMILIES, SEEDED, Scenario, scenario
 
 #: The solvers, in the table's order.
 SOLVERS = ("ltlplan", "prioritized", "milp")
 #: The families the team MILP plans (reach and stay).
-MILP_FAMILIES = ("swap", "corners")
+MILP_FAMILIES = ("swap", "corners", "field", "corridor")
 COMMAND = "python -m benchmarks.teams"
 
 
@@ -48,6 +48,7 @@ class TeamsConfig:
     dts: tuple[float, ...] = (0.5, 0.25)
     families: tuple[str, ...] = FAMILIES
     solvers: tuple[str, ...] = SOLVERS
+    seeds: tuple[int, ...] = (0,)
     timeout: float = 60.0
     milp_time_limit: float = 60.0
 
@@ -113,10 +114,10 @@ def run_milp(sc: Scenario, *, time_limit: float) -> dict:
             "violation": out.get("violation"), "wall_s": time.perf_counter() - t}
 
 
-def measure(family: str, n: int, dt: float, solver: str, config: TeamsConfig) -> dict:
+def measure(family: str, n: int, dt: float, solver: str, config: TeamsConfig, seed: int = 0) -> dict:
     """One record: the instance, the solver and its numbers (status "error" with the message if it raised)."""
-    sc = scenario(family, n, dt)
-    head = {"section": "teams", "family": family, "n": n, "dt": dt, "solver": solver}
+    sc = scenario(family, n, dt, seed)
+    head = {"section": "teams", "family": family, "n": n, "dt": dt, "solver": solver, "seed": sc.seed}
     t = time.perf_counter()
     try:
         if solver == "ltlplan":
@@ -130,15 +131,20 @@ def measure(family: str, n: int, dt: float, solver: str, config: TeamsConfig) ->
     return head | rec
 
 
-def tasks(config: TeamsConfig) -> list[tuple[str, int, float, str]]:
-    """The (family, n, dt, solver) of a run, small teams first; the MILP only on its families."""
-    return [(f, n, dt, s) for n in config.sizes for dt in config.dts for f in config.families for s in config.solvers
+def tasks(config: TeamsConfig) -> list[tuple[str, int, float, str, int]]:
+    """The (family, n, dt, solver, seed) of a run, small teams first; the MILP only on its families.
+
+    A :data:`SEEDED` family runs once per seed of ``config.seeds``, the others once (seed 0).
+    """
+    return [(f, n, dt, s, seed) for n in config.sizes for dt in config.dts for f in config.families
+            for seed in (config.seeds if f in SEEDED else (0,)) for s in config.solvers
             if s != "milp" or f in MILP_FAMILIES]
 
 
 def log_line(rec: dict) -> str:
     """One record as a progress line."""
-    return (f"teams: {rec['family']} N={rec['n']} dt={rec['dt']} {rec['solver']}: {rec['status']} "
+    seed = f" seed={rec['seed']}" if rec.get("seed") is not None else ""
+    return (f"teams: {rec['family']} N={rec['n']} dt={rec['dt']}{seed} {rec['solver']}: {rec['status']} "
             f"K={rec.get('horizon')} {rec['wall_s']:.2f} s (load {os.getloadavg()[0]:.2f})")
 
 
@@ -146,8 +152,9 @@ def suite_tasks(config: TeamsConfig) -> list:
     """The tasks of the suite's "teams" section (``python -m benchmarks --sections teams``), one per measurement."""
     from benchmarks.records import Task
 
-    return [Task(f"teams/{f}/{n}/{dt:g}/{s}", lambda f=f, n=n, dt=dt, s=s: [measure(f, n, dt, s, config)])
-            for f, n, dt, s in tasks(config)]
+    return [Task(f"teams/{f}/{n}/{dt:g}/{s}" if f not in SEEDED else f"teams/{f}/{n}/{dt:g}/seed{seed}/{s}",
+                 lambda f=f, n=n, dt=dt, s=s, seed=seed: [measure(f, n, dt, s, config, seed)])
+            for f, n, dt, s, seed in tasks(config)]
 
 
 def run(config: TeamsConfig, *, log=None, checkpoint=None) -> dict:
@@ -156,8 +163,8 @@ def run(config: TeamsConfig, *, log=None, checkpoint=None) -> dict:
     records: list[dict] = []
     meta = {"command": COMMAND, "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "load_average_start": os.getloadavg()}
     result = {"meta": meta, "config": {k: getattr(config, k) for k in config.__dataclass_fields__}, "records": records}
-    for family, n, dt, solver in tasks(config):
-        rec = measure(family, n, dt, solver, config)
+    for family, n, dt, solver, seed in tasks(config):
+        rec = measure(family, n, dt, solver, config, seed)
         records.append(rec)
         log(log_line(rec))
         meta["load_average_end"] = os.getloadavg()
@@ -175,42 +182,61 @@ def _cell(rec: dict | None) -> str:
     return f"{rec['status']}{k}{extra}, {rec['wall_s']:.1f} s"
 
 
+def _index(results: dict) -> dict:
+    """The records by (family, n, dt, seed, solver); seed None for the families without one."""
+    return {(r["family"], r["n"], r["dt"], r.get("seed"), r["solver"]): r for r in results["records"]}
+
+
 def table(results: dict) -> str:
     """The results table: one row per instance, ltlplan's counts and every solver's status, K and time."""
-    by = {(r["family"], r["n"], r["dt"], r["solver"]): r for r in results["records"]}
-    keys = sorted({k[:3] for k in by}, key=lambda k: (FAMILIES.index(k[0]), k[1], -k[2]))
+    by = _index(results)
+    keys = sorted({k[:4] for k in by}, key=lambda k: (FAMILIES.index(k[0]), k[1], -k[2], k[3] or 0))
     lines = ["| mission | N | dt | ltlplan | LPs | SAT | prioritized | team MILP |", "|---|---|---|---|---|---|---|---|"]
-    for family, n, dt in keys:
-        ours = by.get((family, n, dt, "ltlplan"))
-        lines.append(f"| {family} | {n} | {dt:g} | {_cell(ours)} | {ours and ours.get('lp_calls', '')} | "
-                     f"{ours and ours.get('sat_calls', '')} | {_cell(by.get((family, n, dt, 'prioritized')))} | "
-                     f"{_cell(by.get((family, n, dt, 'milp')))} |")
+    for key in keys:
+        family, n, dt, seed = key
+        ours = by.get(key + ("ltlplan",))
+        name = family if seed is None else f"{family} (seed {seed})"
+        lines.append(f"| {name} | {n} | {dt:g} | {_cell(ours)} | {ours and ours.get('lp_calls', '')} | "
+                     f"{ours and ours.get('sat_calls', '')} | {_cell(by.get(key + ('prioritized',)))} | "
+                     f"{_cell(by.get(key + ('milp',)))} |")
     return "\n".join(lines)
 
 
 def targets(results: dict) -> list[str]:
     """The issue's targets this run can judge, each ``met``/``missed``/``not measured`` with the numbers."""
-    by = {(r["family"], r["n"], r["dt"], r["solver"]): r for r in results["records"]}
+    by = _index(results)
 
-    def ours(family, n, limit):
-        r = by.get((family, n, 0.5, "ltlplan"))
+    def ours(family, n, limit, status="sat"):
+        r = by.get((family, n, 0.5, None, "ltlplan"))
         if r is None:
             return "not measured"
-        ok = r["status"] == "sat" and r["wall_s"] <= limit
+        ok = r["status"] == status and r["wall_s"] <= limit
         return f"{'met' if ok else 'missed'} ({_cell(r)})"
 
-    faster = [(k, by[k]["wall_s"], by[k[:3] + ("ltlplan",)]) for k in by if k[3] == "milp" and k[1] >= 4]
-    lost = [f"{f} N={n} dt={dt:g}" for (f, n, dt, _), t, r in faster if r is None or not (r["status"] == "sat" and
-            (by[(f, n, dt, "milp")]["status"] != "sat" or r["wall_s"] < t))]
-    swap = [k for k in by if k[0] == "swap" and k[3] == "prioritized" and by[k]["status"] != "sat"]
-    won = [f"N={n} dt={dt:g}" for (_, n, dt, _) in swap if by.get(("swap", n, dt, "ltlplan"), {}).get("status") == "sat"]
+    field = sorted((k[3], r) for k, r in by.items() if k[:3] == ("field", 16, 0.5) and k[4] == "ltlplan")
+    if field:
+        won = [seed for seed, r in field if r["status"] == "sat" and r["wall_s"] <= 60.0]
+        slowest = max(r["wall_s"] for _, r in field)
+        field_text = (f"{'met' if len(won) == len(field) >= 10 else 'missed'} ({len(won)} of {len(field)} seeds sat "
+                      f"within 60 s, slowest {slowest:.1f} s"
+                      + ("" if len(field) >= 10 else "; fewer than 10 seeds measured") + ")")
+    else:
+        field_text = "not measured"
+    faster = [(k, by[k]["wall_s"], by[k[:4] + ("ltlplan",)]) for k in by
+              if k[4] == "milp" and k[1] >= 4 and k[0] != "corridor"]
+    lost = [f"{f} N={n} dt={dt:g}" + ("" if seed is None else f" seed {seed}")
+            for (f, n, dt, seed, _), t, r in faster if r is None or not (r["status"] == "sat" and
+            (by[(f, n, dt, seed, "milp")]["status"] != "sat" or r["wall_s"] < t))]
+    swap = [k for k in by if k[0] == "swap" and k[4] == "prioritized" and by[k]["status"] != "sat"]
+    won = [f"N={k[1]} dt={k[2]:g}" for k in swap if by.get(k[:4] + ("ltlplan",), {}).get("status") == "sat"]
     return [
         f"2 robots swapping through one door, sat and verified, <= 2 s: {ours('swap', 2, 2.0)}",
-        "the same with no pocket and a door narrower than the separation, unsat <= 5 s: not measured "
-        "(no instance of this family; proving it needs the joint planner)",
+        f"the same with no pocket and a door narrower than the separation (the corridor, N = 2), unsat <= 5 s: "
+        f"{ours('corridor', 2, 5.0, 'unsat')}",
         f"4 robots exchanging corners, dt 0.5, <= 5 s: {ours('corners', 4, 5.0)}",
         f"8 robots with per-robot patrols in the rooms world, <= 30 s: {ours('patrols', 8, 30.0)}",
-        "16 robots reach-avoid on a 40 m field with 30 obstacles, 10 seeds: not measured (no such family here)",
+        f"16 robots reach-avoid on a 40 m field with 30 obstacles, dt 0.5, 100 % sat within 60 s over 10 seeds: "
+        f"{field_text}",
         f"faster than the team MILP on every instance with >= 4 robots: "
         f"{'met' if faster and not lost else 'missed' if faster else 'not measured'}"
         + (f" (not on {', '.join(lost)})" if lost else ""),
@@ -258,6 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dts", type=float, nargs="+", default=list(TeamsConfig.dts), metavar="DT")
     p.add_argument("--families", nargs="+", default=list(FAMILIES), choices=FAMILIES)
     p.add_argument("--solvers", nargs="+", default=list(SOLVERS), choices=SOLVERS)
+    p.add_argument("--seeds", type=int, nargs="+", default=list(TeamsConfig.seeds), metavar="SEED",
+                   help="the instances of the seeded families (field)")
     p.add_argument("--timeout", type=float, default=TeamsConfig.timeout, metavar="S")
     p.add_argument("--milp-time-limit", type=float, default=TeamsConfig.milp_time_limit, metavar="S")
     p.add_argument("--out", metavar="JSON", help="write the results here (after every measurement)")
@@ -273,7 +301,8 @@ def main(argv=None) -> int:
             results = json.load(fh)
     else:
         config = TeamsConfig(sizes=tuple(args.sizes), dts=tuple(args.dts), families=tuple(args.families),
-                             solvers=tuple(args.solvers), timeout=args.timeout, milp_time_limit=args.milp_time_limit)
+                             solvers=tuple(args.solvers), seeds=tuple(args.seeds), timeout=args.timeout,
+                             milp_time_limit=args.milp_time_limit)
 
         def save(result: dict) -> None:
             if args.out:

@@ -1,6 +1,6 @@
 """Team scenarios: world dicts and missions for N robots (the "Teams" benchmark and its tests).
 
-Four families, each a deterministic function of the team size N (and dt):
+Six families, each a deterministic function of the team size N, dt (and for ``field`` a seed):
 
 * :func:`swap_rooms` — two rooms joined by doors in a 1 m wall (one 2 m door per four robots);
   half the robots start in each room and must end in the other, at their partner's start
@@ -11,7 +11,12 @@ Four families, each a deterministic function of the team size N (and dt):
   own room, ``G F ri.ai & G F ri.bi``;
 * :func:`coverage` — the rooms world with N stations ``s0 .. s(N-1)`` and the mission
   ``G F s0 & ... & G F s(N-1)`` over plain region names: "some robot visits each station
-  infinitely often", which couples the robots (no conjunct reads one robot only).
+  infinitely often", which couples the robots (no conjunct reads one robot only);
+* :func:`field` — a 40 m square field with 30 random box obstacles; N robots at random starts go to
+  random goals and stay (``F G ri.gi``), the obstacles avoided; one instance per seed;
+* :func:`corridor` — a corridor :data:`CORRIDOR_WIDTH` wide (narrower than the separation) between two
+  dead ends, half the robots at each end, each going to the other end: no two robots can pass each
+  other, so no plan exists (the proof must see the separation).
 
 Every robot is a 2D double integrator (``u_max`` 1 m/s²) starting at rest; robots are named
 ``r0 .. r(N-1)`` and kept :data:`SEPARATION` apart.  :func:`scenario` returns a :class:`Scenario`
@@ -21,14 +26,24 @@ Every robot is a 2D double integrator (``u_max`` 1 m/s²) starting at rest; robo
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
+from dataclasses import field as dataclass_field
+
+import numpy as np
 
 #: The least distance between any two robots (metres) in every scenario.
 SEPARATION = 0.5
 #: The robots' input bound (m/s²).
 U_MAX = 1.0
 #: The families, in the benchmark's order.
-FAMILIES = ("swap", "corners", "patrols", "coverage")
+FAMILIES = ("swap", "corners", "patrols", "coverage", "field", "corridor")
+#: The families whose instance depends on a seed.
+SEEDED = ("field",)
+#: The field family: side (metres), number of obstacles, least distances (metres) between starts, between
+#: goals, and of a start or goal from any obstacle.
+FIELD_SIDE, FIELD_OBSTACLES, FIELD_SPACING, FIELD_CLEARANCE = 40.0, 30, 2.0, 1.0
+#: The corridor family's width (metres): 0.8 of the separation.
+CORRIDOR_WIDTH = 0.8 * SEPARATION
 #: A region's half-width (metres): goals and stations are 1 m squares.
 HALF = 0.5
 
@@ -46,7 +61,8 @@ class Scenario:
     dt: float
     world: dict
     formula: str
-    goals: dict = field(default_factory=dict)
+    goals: dict = dataclass_field(default_factory=dict)
+    seed: int | None = None
 
 
 def _robot(p, dt: float) -> dict:
@@ -156,16 +172,87 @@ def coverage(n: int, dt: float = 0.5) -> Scenario:
     return Scenario("coverage", n, dt, world, formula)
 
 
+def _clear(p, boxes, clearance: float) -> bool:
+    """True when ``p`` is at least ``clearance`` from every box ``((x0, x1), (y0, y1))``."""
+    return all(max(x0 - p[0], p[0] - x1, y0 - p[1], p[1] - y1) >= clearance for (x0, x1), (y0, y1) in boxes)
+
+
+def _spread(rng, count: int, boxes, *, side: float, spacing: float, clearance: float) -> list[tuple[float, float]]:
+    """``count`` random points of the field, ``spacing`` apart and ``clearance`` from the boxes and the border."""
+    points: list[tuple[float, float]] = []
+    for _ in range(10_000 * count):
+        if len(points) == count:
+            return points
+        p = tuple(float(v) for v in rng.uniform(clearance, side - clearance, 2))
+        if _clear(p, boxes, clearance) and all(math.dist(p, q) >= spacing for q in points):
+            points.append(p)
+    raise ValueError(f"no room for {count} points {spacing} m apart in this field")
+
+
+def field(n: int, dt: float = 0.5, seed: int = 0) -> Scenario:
+    """N robots cross a 40 m field with 30 random boxes (1–3 m sides) from random starts to random goals.
+
+    The boxes are drawn first (they may overlap); then the starts and the goals, each set
+    :data:`FIELD_SPACING` apart and :data:`FIELD_CLEARANCE` from every box and the border, a
+    robot's goal at least 10 m from its start.  The mission is ``⋀ F G ri.gi``.
+    """
+    if not isinstance(n, int) or n < 2:
+        raise ValueError(f"the field scenario needs at least 2 robots, got {n!r}")
+    rng = np.random.default_rng(seed)
+    boxes = []
+    for _ in range(FIELD_OBSTACLES):
+        size = rng.uniform(1.0, 3.0, 2)
+        corner = rng.uniform(0.0, FIELD_SIDE - size)
+        boxes.append(((float(corner[0]), float(corner[0] + size[0])), (float(corner[1]), float(corner[1] + size[1]))))
+    starts = _spread(rng, n, boxes, side=FIELD_SIDE, spacing=FIELD_SPACING, clearance=FIELD_CLEARANCE)
+    for _ in range(1000):
+        ends = _spread(rng, n, boxes, side=FIELD_SIDE, spacing=FIELD_SPACING, clearance=FIELD_CLEARANCE)
+        if all(math.dist(a, b) >= 10.0 for a, b in zip(starts, ends)):
+            break
+    else:
+        raise ValueError("no goals 10 m from their starts in this field")
+    base = {"workspace": {"box": [[0.0, FIELD_SIDE], [0.0, FIELD_SIDE]]},
+            "obstacles": [{"name": f"box{k}", "box": [list(bx), list(by)]} for k, (bx, by) in enumerate(boxes)]}
+    sc = _reach("field", n, dt, base, starts, ends,
+                f"{n} robots cross a {FIELD_SIDE:g} m field with {FIELD_OBSTACLES} random boxes (seed {seed}), "
+                f"{SEPARATION} m apart")
+    return replace(sc, seed=seed)
+
+
+def corridor(n: int, dt: float = 0.5) -> Scenario:
+    """Half the robots at each end of a corridor :data:`CORRIDOR_WIDTH` wide swap ends: no plan exists.
+
+    The corridor is ``max(10, N + 4)`` m long; the robots of one end stand 1 m apart along it; robot i's
+    goal is the start of its partner at the other end.  Two robots kept :data:`SEPARATION` apart cannot pass each other in a
+    corridor narrower than that, so the answer is ``unsat``.
+    """
+    n = _check_n(n)
+    length, w = max(10.0, n + 4.0), CORRIDOR_WIDTH
+    left = [(0.5 + k, w / 2) for k in range(n // 2)]
+    right = [(length - 0.5 - k, w / 2) for k in range(n // 2)]
+    base = {"workspace": {"box": [[0.0, length], [0.0, w]]}, "obstacles": []}
+    sc = _reach("corridor", n, dt, base, left + right, right + left,
+                f"{n} robots swap the ends of a corridor {w:g} m wide, {SEPARATION} m apart: they cannot pass")
+    goals = {f"g{i}": {"box": [[x - 0.3, x + 0.3], [0.0, w]]} for i, (x, _) in enumerate(right + left)}
+    return replace(sc, world=dict(sc.world, regions=goals))
+
+
 #: The generator of each family.
-GENERATORS = {"swap": swap_rooms, "corners": exchange_corners, "patrols": patrols, "coverage": coverage}
+GENERATORS = {"swap": swap_rooms, "corners": exchange_corners, "patrols": patrols, "coverage": coverage,
+              "field": field, "corridor": corridor}
 
 
-def scenario(family: str, n: int, dt: float = 0.5) -> Scenario:
-    """The instance of ``family`` (one of :data:`FAMILIES`) with ``n`` robots at time step ``dt``."""
+def scenario(family: str, n: int, dt: float = 0.5, seed: int = 0) -> Scenario:
+    """The instance of ``family`` (one of :data:`FAMILIES`) with ``n`` robots at time step ``dt``.
+
+    ``seed`` chooses the instance of a :data:`SEEDED` family and is ignored by the others.
+    """
     if family not in GENERATORS:
         raise ValueError(f"unknown team family {family!r}; known: {', '.join(FAMILIES)}")
+    if family in SEEDED:
+        return GENERATORS[family](n, dt, seed)
     return GENERATORS[family](n, dt)
 
 
-__all__ = ["SEPARATION", "U_MAX", "FAMILIES", "Scenario", "rooms", "swap_rooms", "exchange_corners", "patrols",
-           "coverage", "GENERATORS", "scenario"]
+__all__ = ["SEPARATION", "U_MAX", "FAMILIES", "SEEDED", "CORRIDOR_WIDTH", "Scenario", "rooms", "swap_rooms",
+           "exchange_corners", "patrols", "coverage", "field", "corridor", "GENERATORS", "scenario"]
