@@ -107,3 +107,26 @@ def test_the_simulate_command(tmp_path):
     assert main(["simulate", str(tmp_path / "nominal.json"), "--world", str(tmp_path / "closed.json"), "--runs", "5",
                  "--disturbance", "worst"]) == 1
     assert main(["simulate", str(tmp_path / "nominal.json"), "--world", str(tmp_path / "nominal.json")]) == 2
+
+
+def _corridor(width: float, *, disturbance=DIST) -> World:
+    """A 4 m corridor ``width`` wide between two rooms; the goal in the right room."""
+    lo, hi = 1.5 - width / 2, 1.5 + width / 2
+    robot = {"model": "double_integrator", "dt": 0.5, "x0": [1, 1.5, 0, 0], "u_max": 1.0, "disturbance": disturbance}
+    return World.from_dict({
+        "workspace": {"box": [[0, 10], [0, 3]]},
+        "obstacles": [{"name": "below", "box": [[3, 7], [0, lo]]}, {"name": "above", "box": [[3, 7], [hi, 3]]}],
+        "regions": {"goal": {"box": [[8, 9.5], [0.5, 2.5]]}},
+        "robot": robot}, source="corridor.json")
+
+
+def test_the_label_margin_is_kept_from_label_faces_only_so_a_tight_corridor_is_passed():
+    # the body (tube box) leaves width - 2 h of room; the label margin 2‖h‖₂ kept from the walls too would leave none
+    world = _corridor(0.4)
+    h = tube_of(world.robot).position
+    assert 0.4 - 2 * h[1] - 2 * (2 * np.linalg.norm(h)) < 0 < 0.4 - 2 * h[1]
+    found = plan(world, "F goal", timeout=60)
+    assert found.found and verify_plan(found, world, "F goal").ok
+    assert np.any((found.positions[:, 0] > 3) & (found.positions[:, 0] < 7))  # through the corridor
+    for mode in ("vertex", "worst"):
+        assert simulate(found, world, runs=30, mode=mode, seed=2, atoms={"goal"}).violations == ()

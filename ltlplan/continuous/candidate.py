@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.problem import ContinuousProblem
+from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem
 
 #: row kinds
 DYN, CELL, SEG, CLOSE, BOUND, ARC = 0, 1, 2, 3, 4, 5
@@ -52,7 +52,8 @@ class Layout:
     """Per-matrix masks that :func:`~ltlplan.continuous.lp.system_bounds` reuses on every solve.
 
     ``tight`` marks the rows that get the margin (cell, segment and arc rows
-    that are real, at tightened steps); ``coord`` is each state column's
+    that are real, at tightened steps), ``labelled`` those of them that keep
+    the label margin; ``coord`` is each state column's
     coordinate; ``transposed`` is ``M^T`` (CSR) for ray supports.
     """
 
@@ -64,6 +65,7 @@ class Layout:
     bound: np.ndarray
     seg_other: np.ndarray
     tight: np.ndarray
+    labelled: np.ndarray
     xs: np.ndarray
     us: np.ndarray
     coord: np.ndarray
@@ -76,8 +78,9 @@ class Layout:
         xs = col_kind == XCOL
         coord = np.zeros(matrix.shape[1], dtype=int)
         coord[xs] = np.arange(xs.sum()) % n  # state columns come in blocks of n, in order
+        tight = (cell | seg | arc) & tight_step[step]
         return cls(kind == DYN, cell, seg, arc, kind == CLOSE, kind == BOUND, np.maximum(other, 0),
-                   (cell | seg | arc) & real & tight_step[step], xs, col_kind == UCOL, coord, matrix.T.tocsr())
+                   tight & (real > 0), tight & (real == LABEL_ROW), xs, col_kind == UCOL, coord, matrix.T.tocsr())
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +114,7 @@ class CandidateLp:
     col_step: np.ndarray
     col_sign: np.ndarray
     recover: object = field(repr=False)  # values -> (states (K+1, n) from x_start on, inputs (K, m))
-    real: np.ndarray = field(repr=False)  # per row: a real boundary (gets the margin)
+    real: np.ndarray = field(repr=False)  # per row: its code (ContinuousProblem.real: no margin, margin, label margin)
     tight: np.ndarray = field(repr=False)  # per step 0..K: its rows get the margin
     layout: Layout = field(repr=False)
 

@@ -280,7 +280,7 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
         column(1, np.int8), column(0, np.int64), column(2, np.int64),
         lo, np.concatenate(his).astype(float) if his else np.zeros(0),
         col_kind, col_step, col_sign, recover,
-        np.concatenate(reals).astype(bool) if reals else np.zeros(0, bool), tight_steps(problem, K, loop),
+        np.concatenate(reals).astype(np.int8) if reals else np.zeros(0, np.int8), tight_steps(problem, K, loop),
     )
 
 
@@ -329,7 +329,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         other.append(np.full(count, o))
         lo.append(np.broadcast_to(lo_b, count))
         hi.append(np.broadcast_to(hi_b, count))
-        reals.append(np.zeros(count, bool) if real is None else np.asarray(real, bool))
+        reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
         nrows += count
 
     if K > 0:
@@ -357,5 +357,5 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         cells, loop, n, m, None, matrix,
         np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
         np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
-        col_kind, col_step, col_sign, recover, np.concatenate(reals), tight_steps(problem, K, loop),
+        col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), tight_steps(problem, K, loop),
     )

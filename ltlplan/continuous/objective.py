@@ -223,10 +223,12 @@ def clearance_program(problem: ContinuousProblem, lp, system: System):
     """The clearance LP: ``(M', row_lo, row_hi, col_lo, col_hi, cost)`` with the margin column ``r`` last.
 
     ``M' = [M, t]`` with ``t`` = 1 on the real rows of tightened steps, the
-    rows' exact bounds (``tightened=False``), ``δ ≤ r ≤ r_max``, cost ``-r``.
+    rows' exact bounds (``tightened=False``) less what the label rows keep
+    beyond the margin, ``δ ≤ r ≤ r_max``, cost ``-r``.
     """
     row_lo, row_hi, col_lo, col_hi = system_bounds(lp, problem, System(system.groups, system.use_x0, system.closure,
                                                                         tightened=False))
+    row_hi = row_hi - problem.label_extra * lp.layout.labelled
     tight = lp.layout.tight.astype(float)
     M = sp.hstack([lp.matrix, sp.csc_matrix(tight[:, None])]).tocsc()
     cap = max(problem.margin, default_margin(problem.cells) / RELATIVE_MARGIN)

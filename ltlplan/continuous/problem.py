@@ -19,6 +19,8 @@ from ltlplan.world.models import Robot
 OBJECTIVES = ("effort", "feasibility")
 FORMULATIONS = ("condensed", "sparse")
 
+#: The codes of ``ContinuousProblem.real``: a row that keeps no margin, the margin, at least the label margin.
+FREE_ROW, REAL_ROW, LABEL_ROW = 0, 1, 2
 #: The default margin, relative to the workspace's coordinate magnitude (see :func:`default_margin`).
 RELATIVE_MARGIN = 1e-6
 #: Up to this state dimension the sparse formulation is the faster one in the planner loop.
@@ -86,12 +88,15 @@ class ContinuousProblem:
     arrays: LpArrays
     cells: tuple[Cell, ...]
     transitions: Mapping[tuple[int, int], Transition]
-    #: ``real[i][k]``: row k of cell i gets the margin (see :func:`real_rows`).
+    #: ``real[i][k]``: what row k of cell i keeps: :data:`FREE_ROW` nothing, :data:`REAL_ROW` the margin,
+    #: :data:`LABEL_ROW` at least ``label_margin`` (see :func:`real_rows`, :func:`label_rows`).
     real: tuple[np.ndarray, ...] = ()
     samples_only: bool = False
     margin: float = 0.0
     objective: str = "effort"
     formulation: str = "condensed"
+    #: The least margin of the :data:`LABEL_ROW` rows (a robust plan's tube); 0: they keep ``margin``.
+    label_margin: float = 0.0
 
     @classmethod
     def build(
@@ -106,6 +111,8 @@ class ContinuousProblem:
         formulation: str = "condensed",
         atoms=None,
         widen_along=None,
+        label_margin: float = 0.0,
+        label_outside: bool = False,
     ) -> "ContinuousProblem":
         """Build the problem for ``robot`` over ``cells``.
 
@@ -122,7 +129,10 @@ class ContinuousProblem:
         so with a plain list of cells every row gets the margin.
         ``widen_along`` (a direction in the workspace, or None) widens every
         segment-safe set along it (:mod:`ltlplan.continuous.transitions`,
-        "Widened sets").
+        "Widened sets").  ``label_margin``: the least margin of every sample and
+        piece from a face where the labels of ``atoms`` change
+        (:func:`label_rows`; a robust plan's tube; ``label_outside``: on the
+        side outside a region only), the other real rows keeping ``margin``.
         """
         measures = None
         if isinstance(cells, CellGraph):
@@ -149,8 +159,16 @@ class ContinuousProblem:
             raise ValueError(f"margin must be a non-negative number, not {margin!r}")
         scale = max(1.0, default_margin(cells) / RELATIVE_MARGIN)
         pairs = _edges_of(adjacency) if adjacency is not None else _hyperplane_neighbours(cells, scale)
+        if not (np.isfinite(label_margin) and label_margin >= 0):
+            raise ValueError(f"label_margin must be a non-negative number, not {label_margin!r}")
         real = real_rows(cells, measures, atoms, scale=scale) if measures is not None else tuple(
             np.ones(len(c.b), bool) for c in cells)
+        if label_margin > 0:
+            marked = (label_rows(cells, measures, atoms, real, scale=scale, outside_only=label_outside)
+                      if measures is not None else real)
+            real = tuple(np.where(lab, LABEL_ROW, r.astype(np.int8)).astype(np.int8) for r, lab in zip(real, marked))
+        else:
+            real = tuple(r.astype(np.int8) for r in real)
         transitions = {}
         for i, j in pairs:
             i, j = min(i, j), max(i, j)
@@ -164,7 +182,12 @@ class ContinuousProblem:
         for arr in real:
             arr.setflags(write=False)
         return cls(robot, LpArrays.of(robot), cells, transitions, tuple(real), samples_only, float(margin), objective,
-                   formulation)
+                   formulation, float(label_margin))
+
+    @property
+    def label_extra(self) -> float:
+        """What a :data:`LABEL_ROW` keeps beyond the margin: ``max(0, label_margin − margin)``."""
+        return max(0.0, self.label_margin - self.margin)
 
     @property
     def num_cells(self) -> int:
@@ -220,6 +243,42 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
         out.append(real)
     # a shared face that the free space's (or a label's) boundary touches at a point is real too
     return contact_rows(cells, out, atoms, tol=tol)
+
+
+def label_rows(cells, measures: Mapping[tuple[int, int], float], atoms, real, *,
+               scale: float = 1.0, outside_only: bool = False) -> tuple[np.ndarray, ...]:
+    """The real rows where the labels of ``atoms`` may change: a robust plan's tube keeps its label margin there.
+
+    Row k of cell i is one when a neighbour with other labels (restricted to
+    ``atoms``; with ``outside_only``, a neighbour holding a label cell i lacks:
+    a cell inside a region, where the tube fits in it, needs no margin from
+    its outside) shares a piece of its face, or when it is real although
+    same-label neighbours share all of it (a boundary touches it at a point:
+    :mod:`~ltlplan.continuous.contact`).  A real face that no neighbour with
+    other labels shares lies on an obstacle, the workspace's boundary or a
+    same-label face: beyond it the labels are the cell's or there is no free
+    space, so a tube kept clear of the obstacles (the robust body) reads the
+    cell's labels there.
+    """
+    keep = None if atoms is None else frozenset(atoms)
+    tol = ROW_MATCH_TOLERANCE * scale
+    labels = [c.labels if keep is None else c.labels & keep for c in cells]
+    other = [np.zeros(len(c.b), bool) for c in cells]
+    for (i, j), meas in measures.items():
+        if labels[i] == labels[j] or meas <= 0:
+            continue
+        for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
+            other[i][h] |= not outside_only or bool(labels[j] - labels[i])
+            other[j][hp] |= not outside_only or bool(labels[i] - labels[j])
+    shared = _shared(cells, measures, atoms, scale)
+    out = []
+    for i, c in enumerate(cells):
+        mark = np.asarray(real[i], bool) & other[i]
+        for k in np.flatnonzero(np.asarray(real[i], bool) & ~other[i] & (shared[i] > 0)):
+            face = _face_measure(c, int(k), tol)
+            mark[k] = face > 0 and shared[i][k] >= face * (1 - 1e-9)
+        out.append(mark)
+    return tuple(out)
 
 
 def boundary_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, scale: float = 1.0) -> tuple[np.ndarray, ...]:

@@ -19,18 +19,21 @@ planned, with the existing planner, on the **tightened world**
   tube eats the input);
 * each state bound ``lo_j <= x_j <= hi_j`` becomes
   ``lo_j + sup(−e_j) <= z_j <= hi_j − sup(e_j)``;
-* labels: every sample t >= 1 keeps the planner's margin inside the real
-  faces of its cell, so the whole tube box lies on one side of every face
-  where the formula's labels change: every disturbed sample has the
-  nominal's labels (:func:`label_violation` checks it exactly).  For a robot
-  with a footprint the regions stay as they are and the margin is ``‖h^p‖₂``
+* labels: every sample t >= 1 keeps the label margin from the faces of its
+  cell where the formula's labels change
+  (:func:`~ltlplan.continuous.problem.label_rows`; walls need none: the body
+  keeps the tube off them), so the whole tube box lies on one side of every
+  such face: every disturbed sample has the nominal's labels
+  (:func:`label_violation` checks it exactly).  For a robot with a footprint
+  the regions stay as they are and the margin is ``‖h^p‖₂`` on both sides
   (the tube box's support along any unit normal is at most that).  For a
   point robot the tube box *is* the body, and the regions become the
   positions where the tube fits in them, ``R ⊖ T`` (``region_mode``
   ``"footprint"``: a region thinner than the tube is empty, which the
   abstraction sees at once); a position outside ``R ⊖ T`` by the margin
   ``2‖h^p‖₂`` along a convex region's face normal a has its tube outside R
-  (``a·z >= b − h_T(a) + 2‖h‖ >= b + h_T(a)``).
+  (``a·z >= b − h_T(a) + 2‖h‖ >= b + h_T(a)``), and a position inside needs
+  none (``outside``).
 
 The tightening is conservative (the all-time bound at every step), so an
 ``unsat`` proves only that no nominal plan keeps *these* tightened
@@ -134,12 +137,17 @@ def tube_of(robot) -> Tube:
 
 @dataclass(frozen=True, eq=False)
 class Tightened:
-    """The tightened world of a disturbed one (``world``), or why there is none (``reason``), and the tube."""
+    """The tightened world of a disturbed one (``world``), or why there is none (``reason``), and the tube.
+
+    ``margin``: the label margin; ``outside``: it is needed only on the side of a
+    label face outside a region (the regions are where the tube fits in them).
+    """
 
     tube: Tube | None
     world: object | None = None
     reason: str | None = None
     margin: float = 0.0
+    outside: bool = False
 
 
 def _body(footprint: Footprint, h: np.ndarray, tiny: float) -> Footprint:
@@ -212,7 +220,7 @@ def tighten(world, atoms=None) -> Tightened:
     except Exception as exc:  # the world's own checks of the bigger body (no room left, say)
         return Tightened(tube, reason=f"the tube leaves no room: {exc}")
     margin = tube.margin * (2.0 if mode == "footprint" else 1.0)
-    return Tightened(tube, world=tight, margin=margin)
+    return Tightened(tube, world=tight, margin=margin, outside=mode == "footprint")
 
 
 def label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str | None:

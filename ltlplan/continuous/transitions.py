@@ -90,7 +90,7 @@ class Transition:
             arr = np.array(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        real = np.ones(len(self.b), dtype=bool) if self.real is None else np.array(self.real, dtype=bool)
+        real = np.ones(len(self.b), dtype=np.int8) if self.real is None else np.array(self.real, dtype=np.int8)
         if real.shape != self.b.shape:
             raise ValueError(f"Transition: real has shape {real.shape}, rows {self.b.shape}")
         real.setflags(write=False)
@@ -133,7 +133,7 @@ def _dedupe(A: np.ndarray, b: np.ndarray, real: np.ndarray, tol: float) -> tuple
     for k in range(len(b)):
         same = [q for q in keep if np.abs(A[k] - A[q]).max() <= tol and abs(b[k] - b[q]) <= tol * (1 + abs(b[q]))]
         if same:
-            real[same[0]] |= real[k]
+            real[same[0]] = max(real[same[0]], real[k])
         else:
             keep.append(k)
     return A[keep], b[keep], real[keep]
@@ -148,8 +148,8 @@ def transition_rows(
     ``real_i``/``real_j`` mark the rows of each cell that get the margin (default: all);
     ``widen_along``: widen ``Q`` along this direction (module docstring, "Widened sets"; None: not).
     """
-    ri = np.ones(len(ci.b), bool) if real_i is None else np.asarray(real_i, bool)
-    rj = np.ones(len(cj.b), bool) if real_j is None else np.asarray(real_j, bool)
+    ri = np.ones(len(ci.b), np.int8) if real_i is None else np.asarray(real_i, np.int8)
+    rj = np.ones(len(cj.b), np.int8) if real_j is None else np.asarray(real_j, np.int8)
     pairs = opposite_rows(ci, cj, tol=tol, scale=scale)
     if not pairs:
         A = np.vstack([ci.A, cj.A])

@@ -64,7 +64,8 @@ class RunContext:
     position no cell's labels match (step 0 on a corner, say).
     ``adjacency``: the graph the search moves on (the cell graph's, or the
     complete graph of a relaxation).  ``label_margin``: a robust plan's tube,
-    the least margin of the samples on the real faces.
+    the least margin of the samples and pieces from the faces where labels
+    change (``label_outside``: on the side outside a region only).
     """
 
     world: Any
@@ -82,6 +83,7 @@ class RunContext:
     letters: Mapping[int, frozenset[str]]
     world_fingerprint: str
     label_margin: float = 0.0
+    label_outside: bool = False
     checker: Checker = Checker.VERIFY
 
     @property
@@ -138,7 +140,8 @@ def _forced(world, graph, robot, start_letter):
 
 
 def make_context(world, truth, formula: Formula, *, semantics: str, free_end: bool, samples_only: bool,
-                 objective: str, graph, label_margin: float, tally: Tally) -> RunContext:
+                 objective: str, graph, label_margin: float, tally: Tally,
+                 label_outside: bool = False) -> RunContext:
     """The context of one run in ``world`` verified in ``truth`` (``graph``: its abstraction, or None to build it).
 
     An LTLf mission ends at K: nothing is said about what comes after, so
@@ -158,7 +161,7 @@ def make_context(world, truth, formula: Formula, *, semantics: str, free_end: bo
     return RunContext(world=world, truth=truth, formula=formula, semantics=semantics, free_end=free_end,
                       samples_only=samples_only, objective=objective, graph=graph, adjacency=tuple(graph.adjacency),
                       initial=tuple(initial), start_letter=start_letter, forced=forced, letters=letters,
-                      world_fingerprint=fingerprint(truth), label_margin=label_margin)
+                      world_fingerprint=fingerprint(truth), label_margin=label_margin, label_outside=label_outside)
 
 
 class RunState:

@@ -26,7 +26,6 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, formulation_for
 from ltlplan.continuous.objective import SEARCH_OBJECTIVE
-from ltlplan.continuous.problem import default_margin
 from ltlplan.errors import SizeLimitReached
 from ltlplan.planner.answers import UNSAT_GRAPH, Outcome, Proven, conclude, gave_up
 from ltlplan.planner.budget import Budget
@@ -45,19 +44,20 @@ NO_DECISION = object()
 
 
 def run(world, truth, formula, options, *, graph=None, progress=None,
-        label_margin: float = 0.0) -> tuple[RunContext, RunState, Plan]:
+        label_margin: float = 0.0, label_outside: bool = False) -> tuple[RunContext, RunState, Plan]:
     """One run in ``world`` (the reference point's), its plans verified in ``truth``: context, state and answer.
 
     ``options``: a :class:`~ltlplan.options.PlanOptions` (its semantics
     resolved); ``label_margin``: a robust plan's tube, the least margin of
-    the samples on the real faces.
+    the samples and pieces from the faces where labels change (``label_outside``:
+    on the side outside a region only).
     """
     tally = Tally()
     tally.mode = options.mode
     state = RunState(tally, Budget.of(options.timeout, started=tally.started), progress=progress)
     ctx = make_context(world, truth, formula, semantics=options.semantics, free_end=options.free_end,
                        samples_only=options.samples_only, objective=options.objective, graph=graph,
-                       label_margin=label_margin, tally=tally)
+                       label_margin=label_margin, label_outside=label_outside, tally=tally)
     return ctx, state, conclude(ctx, state, solve(ctx, state, options))
 
 
@@ -101,9 +101,9 @@ def lp(ctx: RunContext, deadline: float) -> tuple[ContinuousProblem, LpSession]:
     An LP cut short by the deadline raises TimeLimitReached: no verdict, no lemma.
     """
     robot = ctx.robot
-    margin = max(default_margin(ctx.cells), ctx.label_margin) if ctx.label_margin > 0 else None
     problem = ContinuousProblem.build(robot, ctx.graph, samples_only=ctx.samples_only,
                                       formulation=formulation_for(np.asarray(robot.A).shape[0]), atoms=atoms(ctx.formula),
-                                      objective=SEARCH_OBJECTIVE[ctx.objective], margin=margin,
+                                      objective=SEARCH_OBJECTIVE[ctx.objective], label_margin=ctx.label_margin,
+                                      label_outside=ctx.label_outside,
                                       widen_along=drift(robot))
     return problem, LpSession(problem, deadline=deadline)

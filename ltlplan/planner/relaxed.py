@@ -74,7 +74,7 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpSession
 from ltlplan.continuous.dynamics import LpArrays
-from ltlplan.continuous.problem import RELATIVE_MARGIN, boundary_rows, default_margin
+from ltlplan.continuous.problem import LABEL_ROW, RELATIVE_MARGIN, boundary_rows, default_margin
 from ltlplan.planner.answers import Outcome, Proven
 from ltlplan.planner.context import Checker, RunContext, RunState
 from ltlplan.planner.emptiness import cells_hold_path_letters
@@ -146,14 +146,14 @@ def proof_problem(ctx: RunContext, problem: ContinuousProblem) -> ContinuousProb
     at the LP's resolution (HiGHS's feasibility tolerance is 1e-7; δ / 10 is
     1e-7 of the world's scale, at least 1e-7).  The faces only partly on a
     boundary get none (a sample may lie on their shared part).  A robust run
-    keeps its tube's label margin on every real row instead: it is part of
-    the problem that run poses.
+    keeps its tube's label margin on the faces where labels change
+    (:data:`~ltlplan.continuous.problem.LABEL_ROW`): it is part of the
+    problem that run poses.
     """
-    if ctx.label_margin > 0:
-        return relaxed_problem(problem, margin=ctx.label_margin)
     graph = ctx.graph
     scale = max(1.0, default_margin(graph.cells) / RELATIVE_MARGIN)
     rows = boundary_rows(graph.cells, dict(zip(graph.edges, graph.measures)), atoms(ctx.formula), scale=scale)
+    rows = tuple(np.where(np.asarray(own) == LABEL_ROW, LABEL_ROW, r).astype(np.int8) for r, own in zip(rows, problem.real))
     return relaxed_problem(problem, margin=problem.margin / PLAN_MARGIN_DIVISOR, real=rows)
 
 
@@ -168,12 +168,12 @@ def plain(ctx: RunContext, state: RunState) -> tuple[RunContext, RunState]:
     """The plain relaxation of the run (module docstring): its context and state.
 
     Its LPs are :func:`proof_problem`'s; a feasible candidate is solved again
-    with the run's margin on every real row, then a tenth of it (never less
-    than a robust run's label margin), and verified as a plan
+    with the run's margin on every real row, then a tenth of it (a robust
+    run's label rows keeping its label margin), and verified as a plan
     (:attr:`~ltlplan.planner.context.Checker.RESOLVE`).
     """
     problem = state.problem
-    margins = sorted({problem.margin, max(problem.margin / PLAN_MARGIN_DIVISOR, ctx.label_margin)}, reverse=True)
+    margins = sorted({problem.margin, problem.margin / PLAN_MARGIN_DIVISOR}, reverse=True)
     plans = tuple((p, _session(state, p, state.deadline)) for p in (relaxed_problem(problem, margin=m) for m in margins))
     proof = proof_problem(ctx, problem)
     variant = dataclasses.replace(ctx, adjacency=tuple(complete_adjacency(len(ctx.cells))), checker=Checker.RESOLVE)
