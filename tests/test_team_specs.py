@@ -23,6 +23,8 @@ CASES = [
     ("coprime_patrols", "patrols", 0),
     ("swap_pocket", "pocket", 0),
     ("doorway", "doorway", 0),
+    ("exchange_corners", "corners", 0),
+    ("drone_cart", "drone_ground", 0),
 ]
 
 
@@ -41,7 +43,7 @@ def test_a_team_mission_through_the_cli(spec, world, code, tmp_path, capsys):
         assert main(["verify", str(out), "--world", str(world_file), "--spec", str(spec_file)]) == 0
         assert "ok:" in capsys.readouterr().out
         # the plan is the team's, not one robot's: dropping a robot is a violation
-        data["robots"].pop("bob")
+        data["robots"].pop(sorted(data["robots"])[0])
         out.write_text(json.dumps(data))
         assert main(["verify", str(out), "--world", str(world_file), "--spec", str(spec_file)]) == 1
     else:
@@ -144,3 +146,22 @@ def test_a_batch_over_a_team_world_records_the_teams_answers_and_resumes(tmp_pat
     again, _ = read_records(str(out))
     assert {r["spec"]: r["status"] for r in again} == expected and len(again) == 3
     assert again[0] == records[0]  # the record kept is not planned again
+
+
+def test_the_drone_and_the_cart_share_the_hall_the_cart_on_its_floor(tmp_path):
+    """A 3D team of two models: the cart (a custom model with no vertical input) keeps its height, the drone flies;
+    never both in the door, 1 m apart along both paths."""
+    world_file, spec_file = TEAMS / "drone_ground.json", TEAMS / "drone_cart.ltl"
+    out = tmp_path / "plan.json"
+    assert main(["run", str(spec_file), "--world", str(world_file), "--out", str(out), "-q", "--timeout", "60"]) == 0
+    from ltlplan.planner import load_plan
+    from ltlplan.verify.team import closest_approach
+    from ltlplan.world.paths import control_points
+
+    plan, world = load_plan(out), load_world(world_file)
+    cart, drone = plan.robots["cart"].states, plan.robots["drone"].states
+    assert np.allclose(cart[:, 2], 0.4) and drone.shape[1] == 6 and world.dim == 3
+    assert world.regions["dock"].contains(cart[-1, :3]) and world.regions["perch"].contains(drone[-1, :3])
+    gaps = [closest_approach(control_points(world.robots["drone"], drone, t),
+                             control_points(world.robots["cart"], cart, t))[0] for t in range(plan.horizon)]
+    assert min(gaps) >= world.separation * (1 - 1e-9)
