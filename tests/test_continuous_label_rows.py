@@ -7,11 +7,12 @@ Judged against probes: points just outside each face, located in the cells of th
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlplan.abstraction import abstract
-from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem, label_rows, real_rows
+from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem, LabelMargin, label_rows, real_rows
 from ltlplan.world import World
 
 
@@ -66,12 +67,21 @@ def test_label_rows_are_the_faces_a_probe_finds_other_labels_behind(a, b):
             assert outside[i][k] <= both[i][k] <= real[i][k]
 
 
-def test_the_problem_codes_label_rows_only_with_a_label_margin():
+def test_the_problem_codes_label_rows_only_with_a_label_margin_and_keeps_the_support_along_each():
     world = _world([[0.5, 1.5], [0.5, 1.5]], [[4.5, 5.5], [2.5, 3.5]])
     graph = abstract(world)
+    labels = LabelMargin((0.3, 0.1))
     plain = ContinuousProblem.build(world.robot, graph, atoms={"a"})
-    robust = ContinuousProblem.build(world.robot, graph, atoms={"a"}, label_margin=0.3)
+    robust = ContinuousProblem.build(world.robot, graph, atoms={"a"}, labels=labels)
     assert not any((r == LABEL_ROW).any() for r in plain.real)
     assert any((r == LABEL_ROW).any() for r in robust.real)
     assert all(np.array_equal(p > 0, r > 0) for p, r in zip(plain.real, robust.real))  # the same real rows
-    assert robust.label_extra == 0.3 - robust.margin and plain.label_extra == 0.0
+    A = np.array([[1.0, 0.0], [0.0, -2.0], [3.0, 4.0]])
+    codes = np.array([LABEL_ROW, LABEL_ROW, 1])
+    extra = robust.label_extra(A, codes)
+    assert np.allclose(extra, [0.3 - robust.margin, 0.1 - robust.margin, 0.0])  # h(a) = Σ|a_i| w_i on unit rows
+    assert np.allclose(labels.along(A), [0.3, 0.1, (3 * 0.3 + 4 * 0.1) / 5])
+    assert labels.bound == pytest.approx(np.hypot(0.3, 0.1)) and np.all(labels.along(A) <= labels.bound + 1e-12)
+    assert not plain.label_extra(A, codes).any()
+    with pytest.raises(ValueError, match="non-negative"):
+        LabelMargin((0.1, -1.0))

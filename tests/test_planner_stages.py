@@ -89,7 +89,7 @@ def test_every_checker_has_its_policy():
 def test_the_context_is_frozen_and_a_relaxation_is_a_variant():
     world = World.from_dict(WORLD)
     ctx = make_context(world, world, parse("F goal"), semantics="ltl", free_end=False, samples_only=False,
-                       objective="effort", graph=None, label_margin=0.0, tally=Tally())
+                       objective="effort", graph=None, tally=Tally())
     with pytest.raises(dataclasses.FrozenInstanceError):
         ctx.formula = parse("G goal")
     with pytest.raises(TypeError):

@@ -274,7 +274,7 @@ def _context(world, spec, *, free_end=False):
     from ltlplan.planner.stats import Tally
 
     return make_context(world, world, parse(spec), semantics="ltl", free_end=free_end, samples_only=False,
-                        objective="effort", graph=None, label_margin=0.0, tally=Tally())
+                        objective="effort", graph=None, tally=Tally())
 
 
 def _witness(ctx):

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem
+from ltlplan.continuous.problem import ContinuousProblem
 
 #: row kinds
 DYN, CELL, SEG, CLOSE, BOUND, ARC = 0, 1, 2, 3, 4, 5
@@ -52,8 +52,8 @@ class Layout:
     """Per-matrix masks that :func:`~ltlplan.continuous.lp.system_bounds` reuses on every solve.
 
     ``tight`` marks the rows that get the margin (cell, segment and arc rows
-    that are real, at tightened steps), ``labelled`` those of them that keep
-    the label margin; ``coord`` is each state column's
+    that are real, at tightened steps), ``label_extra`` what a label row of
+    a tightened step keeps beyond it (0 elsewhere); ``coord`` is each state column's
     coordinate; ``transposed`` is ``M^T`` (CSR) for ray supports.
     """
 
@@ -65,22 +65,24 @@ class Layout:
     bound: np.ndarray
     seg_other: np.ndarray
     tight: np.ndarray
-    labelled: np.ndarray
+    label_extra: np.ndarray
     xs: np.ndarray
     us: np.ndarray
     coord: np.ndarray
     transposed: sp.csr_matrix
 
     @classmethod
-    def of(cls, matrix: sp.csc_matrix, n: int, kind, step, other, real, tight_step, col_kind) -> "Layout":
+    def of(cls, matrix: sp.csc_matrix, n: int, kind, step, other, real, tight_step, col_kind,
+           extra=None) -> "Layout":
         """The masks of a matrix with these row and column descriptions."""
         cell, seg, arc = kind == CELL, kind == SEG, kind == ARC
         xs = col_kind == XCOL
         coord = np.zeros(matrix.shape[1], dtype=int)
         coord[xs] = np.arange(xs.sum()) % n  # state columns come in blocks of n, in order
         tight = (cell | seg | arc) & tight_step[step]
+        extra = np.zeros(len(kind)) if extra is None else np.where(tight, extra, 0.0)
         return cls(kind == DYN, cell, seg, arc, kind == CLOSE, kind == BOUND, np.maximum(other, 0),
-                   tight & (real > 0), tight & (real == LABEL_ROW), xs, col_kind == UCOL, coord, matrix.T.tocsr())
+                   tight & (real > 0), extra, xs, col_kind == UCOL, coord, matrix.T.tocsr())
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,9 +122,10 @@ class CandidateLp:
 
     @classmethod
     def create(cls, cells, loop, n, m, start, matrix, kind, step, other, lo, hi, col_kind, col_step, col_sign,
-               recover, real, tight) -> "CandidateLp":
-        """The candidate's LP from its matrix and descriptions, with its :class:`Layout`."""
-        layout = Layout.of(matrix, n, kind, step, other, real, tight, col_kind)
+               recover, real, tight, extra=None) -> "CandidateLp":
+        """The candidate's LP from its matrix and descriptions, with its :class:`Layout` (``extra``: per row,
+        what a label row keeps beyond the margin)."""
+        layout = Layout.of(matrix, n, kind, step, other, real, tight, col_kind, extra)
         return cls(cells, loop, n, m, start, matrix, kind, step, other, lo, hi, col_kind, col_step, col_sign,
                    recover, real, tight, layout)
 

@@ -196,18 +196,20 @@ def _row_powers(session: LpSession, key, rows: _Rows) -> _RowPowers:
 
 
 def _condensed_blocks(session: LpSession, cells: tuple[int, ...], s: int) -> list[tuple]:
-    """The condensed LP's row blocks ``(ops, t, kind, other, lo, hi, real)``: cell and segment rows, then state bounds."""
+    """The condensed LP's row blocks ``(ops, t, kind, other, lo, hi, real, extra)``: cell and segment rows, then state
+    bounds (``extra``: what a label row keeps beyond the margin)."""
     problem = session.problem
     arrays, K = problem.arrays, len(cells) - 1
     blocks = []
     for t, k, o, key, rows, b_rows, real in _position_blocks(problem, cells, s):
         ops = _row_powers(session, key, rows)
-        blocks.append((ops, t, k, o, None, b_rows, real))  # lo None: -inf
+        blocks.append((ops, t, k, o, None, b_rows, real, problem.label_extra(rows.W, real)))  # lo None: -inf
     finite = np.flatnonzero(np.isfinite(arrays.lower) | np.isfinite(arrays.upper))
     if len(finite):
         ops = _powers(session, ("bound",), lambda: np.eye(problem.robot.n)[finite])
         for t in range(s + 1, K + 1):
-            blocks.append((ops, t, BOUND, -1, arrays.lower[finite], arrays.upper[finite], np.zeros(len(finite), bool)))
+            blocks.append((ops, t, BOUND, -1, arrays.lower[finite], arrays.upper[finite], np.zeros(len(finite), np.int8),
+                           np.zeros(len(finite))))
     return blocks
 
 
@@ -250,19 +252,21 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
     matrix = sp.csc_matrix(M)
     col_kind, col_step, col_sign = _columns(n, m, K, [s])
 
-    meta = [(t, k, o) for _, t, k, o, _, _, _ in blocks] + ([(K, CLOSE, loop)] if closure else [])
+    meta = [(t, k, o) for _, t, k, o, *_ in blocks] + ([(K, CLOSE, loop)] if closure else [])
     reps = np.asarray(counts, dtype=np.int64)
     lo = np.full(M.shape[0], -np.inf)
     starts = np.concatenate([[0], np.cumsum(reps)])
-    for i, (*_, lo_b, _, _) in enumerate(blocks):
+    for i, (*_, lo_b, _, _, _) in enumerate(blocks):
         if lo_b is not None:
             lo[starts[i] : starts[i + 1]] = lo_b
-    his = [hi_b for *_, hi_b, _ in blocks]
-    reals = [real for *_, real in blocks]
+    his = [hi_b for *_, hi_b, _, _ in blocks]
+    reals = [real for *_, real, _ in blocks]
+    extras = [extra for *_, extra in blocks]
     if closure:
         lo[starts[-2] :] = 0.0
         his.append(np.zeros(n))
-        reals.append(np.zeros(n, bool))
+        reals.append(np.zeros(n, np.int8))
+        extras.append(np.zeros(n))
 
     def column(i: int, dtype) -> np.ndarray:
         return np.repeat(np.asarray([x[i] for x in meta], dtype=dtype), reps) if meta else np.zeros(0, dtype)
@@ -281,6 +285,7 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
         lo, np.concatenate(his).astype(float) if his else np.zeros(0),
         col_kind, col_step, col_sign, recover,
         np.concatenate(reals).astype(np.int8) if reals else np.zeros(0, np.int8), tight_steps(problem, K, loop),
+        np.concatenate(extras) if extras else np.zeros(0),
     )
 
 
@@ -316,10 +321,10 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
     robot = problem.robot
     n, m, K = robot.n, robot.m, len(cells) - 1
     nx = n * (K + 1)
-    ri, ci, vals, kind, step, other, lo, hi, reals = [], [], [], [], [], [], [], [], []
+    ri, ci, vals, kind, step, other, lo, hi, reals, extras = [], [], [], [], [], [], [], [], [], []
     nrows = 0
 
-    def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None):
+    def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None, extra=None):
         nonlocal nrows
         ri.append(rows_local + nrows)
         ci.append(cols)
@@ -330,6 +335,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         lo.append(np.broadcast_to(lo_b, count))
         hi.append(np.broadcast_to(hi_b, count))
         reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
+        extras.append(np.zeros(count) if extra is None else extra)
         nrows += count
 
     if K > 0:
@@ -338,7 +344,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         cnt = len(b_rows)
         L = rows.matrix()  # (cnt, n) over the state of step t
         r, c = np.nonzero(L)
-        add_block(r, n * t + c, L[r, c], cnt, k, t, o, -np.inf, b_rows, real)
+        add_block(r, n * t + c, L[r, c], cnt, k, t, o, -np.inf, b_rows, real, problem.label_extra(rows.W, real))
     if loop is not None:
         rows_local = np.concatenate([np.arange(n), np.arange(n)])
         cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])
@@ -358,4 +364,5 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
         np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
         col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), tight_steps(problem, K, loop),
+        np.concatenate(extras),
     )

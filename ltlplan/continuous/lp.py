@@ -72,7 +72,7 @@ def system_bounds(lp: CandidateLp, problem: ContinuousProblem, system: System):
     active |= L.bound & (step > start) & (step <= horizon)
     if system.closure:
         active |= L.close
-    hi = lp.hi - problem.margin * L.tight - problem.label_extra * L.labelled if system.tightened else lp.hi
+    hi = lp.hi - problem.margin * L.tight - L.label_extra if system.tightened else lp.hi
     row_lo = np.where(active, lp.lo, -np.inf)
     row_hi = np.where(active, hi, np.inf)
 

@@ -228,7 +228,7 @@ def clearance_program(problem: ContinuousProblem, lp, system: System):
     """
     row_lo, row_hi, col_lo, col_hi = system_bounds(lp, problem, System(system.groups, system.use_x0, system.closure,
                                                                         tightened=False))
-    row_hi = row_hi - problem.label_extra * lp.layout.labelled
+    row_hi = row_hi - lp.layout.label_extra
     tight = lp.layout.tight.astype(float)
     M = sp.hstack([lp.matrix, sp.csc_matrix(tight[:, None])]).tocsc()
     cap = max(problem.margin, default_margin(problem.cells) / RELATIVE_MARGIN)

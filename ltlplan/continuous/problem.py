@@ -21,6 +21,37 @@ FORMULATIONS = ("condensed", "sparse")
 
 #: The codes of ``ContinuousProblem.real``: a row that keeps no margin, the margin, at least the label margin.
 FREE_ROW, REAL_ROW, LABEL_ROW = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class LabelMargin:
+    """What a robust plan's samples and pieces keep from the faces where labels change.
+
+    Along a face with unit normal a the margin is the support of the box of
+    half-widths ``widths``: ``h(a) = Σ_i |a_i| widths_i`` (at most
+    ``‖widths‖₂``, :attr:`bound`).  ``outside``: only the side of a face
+    outside a region keeps it (:func:`label_rows`).
+    """
+
+    widths: tuple[float, ...]
+    outside: bool = False
+
+    def __post_init__(self) -> None:
+        widths = tuple(float(w) for w in self.widths)
+        if not widths or not all(np.isfinite(w) and w >= 0 for w in widths):
+            raise ValueError(f"label margin widths must be non-negative numbers, not {self.widths!r}")
+        object.__setattr__(self, "widths", widths)
+
+    def along(self, A: np.ndarray) -> np.ndarray:
+        """The margin of each row of ``A`` (position coordinates; rows normalised here)."""
+        A = np.atleast_2d(np.asarray(A, float))
+        norms = np.linalg.norm(A, axis=1)
+        return np.abs(A) @ np.asarray(self.widths) / np.where(norms > 0, norms, 1.0)
+
+    @property
+    def bound(self) -> float:
+        """The largest margin along any unit normal."""
+        return float(np.linalg.norm(self.widths))
 #: The default margin, relative to the workspace's coordinate magnitude (see :func:`default_margin`).
 RELATIVE_MARGIN = 1e-6
 #: Up to this state dimension the sparse formulation is the faster one in the planner loop.
@@ -89,14 +120,14 @@ class ContinuousProblem:
     cells: tuple[Cell, ...]
     transitions: Mapping[tuple[int, int], Transition]
     #: ``real[i][k]``: what row k of cell i keeps: :data:`FREE_ROW` nothing, :data:`REAL_ROW` the margin,
-    #: :data:`LABEL_ROW` at least ``label_margin`` (see :func:`real_rows`, :func:`label_rows`).
+    #: :data:`LABEL_ROW` at least ``labels``' margin along it (see :func:`real_rows`, :func:`label_rows`).
     real: tuple[np.ndarray, ...] = ()
     samples_only: bool = False
     margin: float = 0.0
     objective: str = "effort"
     formulation: str = "condensed"
-    #: The least margin of the :data:`LABEL_ROW` rows (a robust plan's tube); 0: they keep ``margin``.
-    label_margin: float = 0.0
+    #: What the :data:`LABEL_ROW` rows keep (a robust plan's tube); None: they keep ``margin``.
+    labels: LabelMargin | None = None
 
     @classmethod
     def build(
@@ -111,8 +142,7 @@ class ContinuousProblem:
         formulation: str = "condensed",
         atoms=None,
         widen_along=None,
-        label_margin: float = 0.0,
-        label_outside: bool = False,
+        labels: LabelMargin | None = None,
     ) -> "ContinuousProblem":
         """Build the problem for ``robot`` over ``cells``.
 
@@ -129,10 +159,9 @@ class ContinuousProblem:
         so with a plain list of cells every row gets the margin.
         ``widen_along`` (a direction in the workspace, or None) widens every
         segment-safe set along it (:mod:`ltlplan.continuous.transitions`,
-        "Widened sets").  ``label_margin``: the least margin of every sample and
-        piece from a face where the labels of ``atoms`` change
-        (:func:`label_rows`; a robust plan's tube; ``label_outside``: on the
-        side outside a region only), the other real rows keeping ``margin``.
+        "Widened sets").  ``labels``: what every sample and piece keeps from a
+        face where the labels of ``atoms`` change (:func:`label_rows`; a robust
+        plan's tube, :class:`LabelMargin`), the other real rows keeping ``margin``.
         """
         measures = None
         if isinstance(cells, CellGraph):
@@ -159,12 +188,10 @@ class ContinuousProblem:
             raise ValueError(f"margin must be a non-negative number, not {margin!r}")
         scale = max(1.0, default_margin(cells) / RELATIVE_MARGIN)
         pairs = _edges_of(adjacency) if adjacency is not None else _hyperplane_neighbours(cells, scale)
-        if not (np.isfinite(label_margin) and label_margin >= 0):
-            raise ValueError(f"label_margin must be a non-negative number, not {label_margin!r}")
         real = real_rows(cells, measures, atoms, scale=scale) if measures is not None else tuple(
             np.ones(len(c.b), bool) for c in cells)
-        if label_margin > 0:
-            marked = (label_rows(cells, measures, atoms, real, scale=scale, outside_only=label_outside)
+        if labels is not None:
+            marked = (label_rows(cells, measures, atoms, real, scale=scale, outside_only=labels.outside)
                       if measures is not None else real)
             real = tuple(np.where(lab, LABEL_ROW, r.astype(np.int8)).astype(np.int8) for r, lab in zip(real, marked))
         else:
@@ -182,12 +209,16 @@ class ContinuousProblem:
         for arr in real:
             arr.setflags(write=False)
         return cls(robot, LpArrays.of(robot), cells, transitions, tuple(real), samples_only, float(margin), objective,
-                   formulation, float(label_margin))
+                   formulation, labels)
 
-    @property
-    def label_extra(self) -> float:
-        """What a :data:`LABEL_ROW` keeps beyond the margin: ``max(0, label_margin − margin)``."""
-        return max(0.0, self.label_margin - self.margin)
+    def label_extra(self, A: np.ndarray, real: np.ndarray) -> np.ndarray:
+        """Per row of ``A`` (position rows with codes ``real``): what a :data:`LABEL_ROW` keeps beyond the margin."""
+        real = np.asarray(real)
+        out = np.zeros(len(real))
+        if self.labels is not None and np.any(real == LABEL_ROW):
+            on = real == LABEL_ROW
+            out[on] = np.maximum(0.0, self.labels.along(np.asarray(A)[on]) - self.margin)
+        return out
 
     @property
     def num_cells(self) -> int:

@@ -25,15 +25,15 @@ planned, with the existing planner, on the **tightened world**
   keeps the tube off them), so the whole tube box lies on one side of every
   such face: every disturbed sample has the nominal's labels
   (:func:`label_violation` checks it exactly).  For a robot with a footprint
-  the regions stay as they are and the margin is ``‖h^p‖₂`` on both sides
-  (the tube box's support along any unit normal is at most that).  For a
+  the regions stay as they are and the margin along a face's unit normal a
+  is the tube box's support ``h_T(a) = Σ_i |a_i| h^p_i`` on both sides.  For a
   point robot the tube box *is* the body, and the regions become the
   positions where the tube fits in them, ``R ⊖ T`` (``region_mode``
   ``"footprint"``: a region thinner than the tube is empty, which the
   abstraction sees at once); a position outside ``R ⊖ T`` by the margin
-  ``2‖h^p‖₂`` along a convex region's face normal a has its tube outside R
-  (``a·z >= b − h_T(a) + 2‖h‖ >= b + h_T(a)``), and a position inside needs
-  none (``outside``).
+  ``2 h_T(a)`` along a convex region's face normal a has its tube outside R
+  (``a·z >= b − h_T(a) + 2 h_T(a) = b + h_T(a)``), and a position inside needs
+  none (``LabelMargin.outside``).
 
 The tightening is conservative (the all-time bound at every step), so an
 ``unsat`` proves only that no nominal plan keeps *these* tightened
@@ -48,6 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ltlplan.continuous.problem import LabelMargin
 from ltlplan.continuous.tube import ErrorSystem, symmetric_half_widths
 from ltlplan.world.footprint import Footprint
 from ltlplan.world.minkowski import erode_shape, overlap, protrusion
@@ -139,15 +140,14 @@ def tube_of(robot) -> Tube:
 class Tightened:
     """The tightened world of a disturbed one (``world``), or why there is none (``reason``), and the tube.
 
-    ``margin``: the label margin; ``outside``: it is needed only on the side of a
-    label face outside a region (the regions are where the tube fits in them).
+    ``labels``: what the samples and pieces keep from the faces where labels
+    change (:class:`~ltlplan.continuous.problem.LabelMargin`).
     """
 
     tube: Tube | None
     world: object | None = None
     reason: str | None = None
-    margin: float = 0.0
-    outside: bool = False
+    labels: LabelMargin | None = None
 
 
 def _body(footprint: Footprint, h: np.ndarray, tiny: float) -> Footprint:
@@ -219,8 +219,9 @@ def tighten(world, atoms=None) -> Tightened:
         tight = dataclasses.replace(world, robot=nominal, obstacles=obstacles)
     except Exception as exc:  # the world's own checks of the bigger body (no room left, say)
         return Tightened(tube, reason=f"the tube leaves no room: {exc}")
-    margin = tube.margin * (2.0 if mode == "footprint" else 1.0)
-    return Tightened(tube, world=tight, margin=margin, outside=mode == "footprint")
+    outside = mode == "footprint"
+    labels = LabelMargin(tuple((2.0 if outside else 1.0) * tube.position), outside=outside)
+    return Tightened(tube, world=tight, labels=labels)
 
 
 def label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str | None:

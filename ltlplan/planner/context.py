@@ -25,6 +25,7 @@ from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from ltlplan.abstraction import abstract
+from ltlplan.continuous.problem import LabelMargin
 from ltlplan.discrete.ltlf import warn_meaningless
 from ltlplan.planner.budget import Budget
 from ltlplan.plans import FREE, STAY
@@ -63,9 +64,9 @@ class RunContext:
     lagged system's first moves) and the fixed letters of the steps whose
     position no cell's labels match (step 0 on a corner, say).
     ``adjacency``: the graph the search moves on (the cell graph's, or the
-    complete graph of a relaxation).  ``label_margin``: a robust plan's tube,
-    the least margin of the samples and pieces from the faces where labels
-    change (``label_outside``: on the side outside a region only).
+    complete graph of a relaxation).  ``label_margin``: a robust plan's tube, what
+    the samples and pieces keep from the faces where labels change
+    (:class:`~ltlplan.continuous.problem.LabelMargin`; None without a tube).
     """
 
     world: Any
@@ -82,8 +83,7 @@ class RunContext:
     forced: Mapping[int, tuple[int, ...]]
     letters: Mapping[int, frozenset[str]]
     world_fingerprint: str
-    label_margin: float = 0.0
-    label_outside: bool = False
+    label_margin: LabelMargin | None = None
     checker: Checker = Checker.VERIFY
 
     @property
@@ -140,8 +140,7 @@ def _forced(world, graph, robot, start_letter):
 
 
 def make_context(world, truth, formula: Formula, *, semantics: str, free_end: bool, samples_only: bool,
-                 objective: str, graph, label_margin: float, tally: Tally,
-                 label_outside: bool = False) -> RunContext:
+                 objective: str, graph, tally: Tally, label_margin: LabelMargin | None = None) -> RunContext:
     """The context of one run in ``world`` verified in ``truth`` (``graph``: its abstraction, or None to build it).
 
     An LTLf mission ends at K: nothing is said about what comes after, so
@@ -161,7 +160,7 @@ def make_context(world, truth, formula: Formula, *, semantics: str, free_end: bo
     return RunContext(world=world, truth=truth, formula=formula, semantics=semantics, free_end=free_end,
                       samples_only=samples_only, objective=objective, graph=graph, adjacency=tuple(graph.adjacency),
                       initial=tuple(initial), start_letter=start_letter, forced=forced, letters=letters,
-                      world_fingerprint=fingerprint(truth), label_margin=label_margin, label_outside=label_outside)
+                      world_fingerprint=fingerprint(truth), label_margin=label_margin)
 
 
 class RunState:

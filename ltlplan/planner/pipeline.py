@@ -44,20 +44,20 @@ NO_DECISION = object()
 
 
 def run(world, truth, formula, options, *, graph=None, progress=None,
-        label_margin: float = 0.0, label_outside: bool = False) -> tuple[RunContext, RunState, Plan]:
+        label_margin=None) -> tuple[RunContext, RunState, Plan]:
     """One run in ``world`` (the reference point's), its plans verified in ``truth``: context, state and answer.
 
     ``options``: a :class:`~ltlplan.options.PlanOptions` (its semantics
-    resolved); ``label_margin``: a robust plan's tube, the least margin of
-    the samples and pieces from the faces where labels change (``label_outside``:
-    on the side outside a region only).
+    resolved); ``label_margin``: a robust plan's tube, what the samples and pieces
+    keep from the faces where labels change
+    (:class:`~ltlplan.continuous.problem.LabelMargin`).
     """
     tally = Tally()
     tally.mode = options.mode
     state = RunState(tally, Budget.of(options.timeout, started=tally.started), progress=progress)
     ctx = make_context(world, truth, formula, semantics=options.semantics, free_end=options.free_end,
                        samples_only=options.samples_only, objective=options.objective, graph=graph,
-                       label_margin=label_margin, label_outside=label_outside, tally=tally)
+                       label_margin=label_margin, tally=tally)
     return ctx, state, conclude(ctx, state, solve(ctx, state, options))
 
 
@@ -103,7 +103,6 @@ def lp(ctx: RunContext, deadline: float) -> tuple[ContinuousProblem, LpSession]:
     robot = ctx.robot
     problem = ContinuousProblem.build(robot, ctx.graph, samples_only=ctx.samples_only,
                                       formulation=formulation_for(np.asarray(robot.A).shape[0]), atoms=atoms(ctx.formula),
-                                      objective=SEARCH_OBJECTIVE[ctx.objective], label_margin=ctx.label_margin,
-                                      label_outside=ctx.label_outside,
+                                      objective=SEARCH_OBJECTIVE[ctx.objective], labels=ctx.label_margin,
                                       widen_along=drift(robot))
     return problem, LpSession(problem, deadline=deadline)

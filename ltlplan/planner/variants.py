@@ -43,16 +43,14 @@ def variant_for(world):
     return point if world.robot.footprint.is_point else footprint
 
 
-def point(world, formula, options, *, graph=None, progress=None, label_margin: float = 0.0,
-          label_outside: bool = False):
+def point(world, formula, options, *, graph=None, progress=None, label_margin=None):
     """The robot as its reference point: one run in ``world``."""
-    ctx, state, answer = run(world, world, formula, options, graph=graph, progress=progress, label_margin=label_margin,
-                             label_outside=label_outside)
+    ctx, state, answer = run(world, world, formula, options, graph=graph, progress=progress,
+                             label_margin=label_margin)
     return (ctx, state), answer
 
 
-def footprint(world, formula, options, *, graph=None, progress=None, label_margin: float = 0.0,
-              label_outside: bool = False):
+def footprint(world, formula, options, *, graph=None, progress=None, label_margin=None):
     """A robot with a footprint: planned in its configuration space, verified on the body.
 
     A box's configuration space is exact: one run.  A disc's (ball's) is
@@ -75,7 +73,7 @@ def footprint(world, formula, options, *, graph=None, progress=None, label_margi
     def run_in(space, *, timeout=options.timeout, graph=graph):
         ctx, state, answer = run(space, world, formula,
                                  dataclasses.replace(options, timeout=timeout), graph=graph, progress=progress,
-                                 label_margin=label_margin, label_outside=label_outside)
+                                 label_margin=label_margin)
         return (ctx, state), answer
 
     def noted(found: Plan, space: str, note: str) -> Plan:
@@ -123,8 +121,7 @@ def robust(world, formula, options, *, graph=None, progress=None):
         return None, Plan(status=UNSAT, spec=str(formula), horizon=0, dynamics=Dynamics.of(world.robot), stats=stats,
                           semantics=options.semantics, end=FREE if options.free_end else STAY)
     nominal = point if tight.world.robot.footprint.is_point else footprint
-    _, found = nominal(tight.world, formula, options, graph=graph, progress=progress, label_margin=tight.margin,
-                       label_outside=tight.outside)
+    _, found = nominal(tight.world, formula, options, graph=graph, progress=progress, label_margin=tight.labels)
     stats = found.stats
     if found.status == UNSAT:
         stats = dataclasses.replace(stats, unsat_reason=f"{UNSAT_PREFIX}: {stats.unsat_reason}")
