@@ -29,7 +29,7 @@ from ltlplan.errors import InputError, JsonInputError
 from ltlplan.world import World
 
 #: Section names, in the order they run.
-SECTIONS = ("table1", "fig4", "strategies", "ltl", "encoding", "peers", "sampling", "teams")
+SECTIONS = ("table1", "fig4", "strategies", "ltl", "encoding", "peers", "sampling", "teams", "scale")
 
 
 Log = Callable[[str], None]

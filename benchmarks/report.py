@@ -38,12 +38,14 @@ TARGET_N50_S = 5.0
 TARGET_MILP_SPEEDUP = 20.0
 TARGET_OVERHEAD = 10.0
 
-BLOCKS = ("setup", "targets", "table1", "peers", "fig4", "strategies", "limit", "ltl", "encoding", "sampling", "teams")
+BLOCKS = ("setup", "targets", "table1", "peers", "fig4", "strategies", "limit", "ltl", "encoding", "sampling", "teams",
+          "scale")
 TITLES = {
     "setup": "Machine, versions, command", "targets": "Targets", "table1": "Table I: the seed's mazes",
     "peers": "Peers on the same instances", "fig4": "Fig. 4: time against the state dimension",
     "strategies": "Counterexample strategies", "limit": "The limit: one LP of the final cell sequence",
     "ltl": "LTL workload", "encoding": "Scaling of the encoding", "sampling": "Sampling rate", "teams": "Teams",
+    "scale": "Scale",
 }
 
 
@@ -130,7 +132,7 @@ BLOCK_SECTIONS = {
     "setup": ("table1", "fig4", "strategies", "ltl", "encoding", "peers", "sampling"), "targets": ("table1", "fig4", "peers"),
     "table1": ("table1",), "peers": ("peers", "table1", "fig4"), "fig4": ("fig4",), "strategies": ("strategies",),
     "limit": ("table1", "fig4"), "ltl": ("ltl",), "encoding": ("encoding",), "sampling": ("sampling",),
-    "teams": ("teams",),
+    "teams": ("teams",), "scale": ("scale",),
 }
 
 
@@ -581,10 +583,17 @@ def _render_teams(results: dict) -> str | None:
     return render_suite(results)
 
 
+def _render_scale(results: dict) -> str | None:
+    """The Scale block (:func:`benchmarks.scale.render_suite`): None when the result has no scale records."""
+    from benchmarks.scale import render_suite
+
+    return render_suite(results)
+
+
 RENDERERS = {
     "setup": render_setup, "targets": render_targets, "table1": render_table1, "peers": render_peers,
     "fig4": render_fig4, "strategies": render_strategies, "limit": render_limit, "ltl": render_ltl,
-    "encoding": render_encoding, "sampling": render_sampling, "teams": _render_teams,
+    "encoding": render_encoding, "sampling": render_sampling, "teams": _render_teams, "scale": _render_scale,
 }
 
 
@@ -610,7 +619,7 @@ def update_document(text: str, blocks: dict[str, str]) -> str:
 
 
 def write_figures(results: dict, directory) -> list[str]:
-    """Draw ``fig4.png`` (log time against n, per maze) and ``encoding.png``; return the paths written."""
+    """Draw ``fig4.png`` (log time against n, per maze), ``encoding.png`` and ``scale.png``; the paths written."""
     from pathlib import Path
 
     import matplotlib
@@ -671,6 +680,13 @@ def write_figures(results: dict, directory) -> list[str]:
             a.grid(True, alpha=0.3)
         a1.legend(fontsize=6)
         written.append(_save(fig, directory / "encoding.png"))
+    scale_rows = _section(results, "scale")
+    if scale_rows:
+        from benchmarks.scale import write_figure
+
+        path = write_figure(scale_rows, directory / "scale.png")
+        if path is not None:
+            written.append(path)
     return written
 
 

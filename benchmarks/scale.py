@@ -223,6 +223,68 @@ def render(result: dict) -> str:
     return "\n".join(parts)
 
 
+def render_suite(results: dict) -> str | None:
+    """The block from a suite result (``python -m benchmarks --sections scale``), or None when it has no point."""
+    rows = [r for r in results.get("records", []) if r.get("section") == "scale"]
+    if not rows:
+        return None
+    load = results.get("meta", {}).get("load_average", {})
+    start, end = load.get("start"), load.get("end")
+    text = (f"Load average (1, 5, 15 min) {'?' if not start else ', '.join(f'{v:.2f}' for v in start)} at the "
+            f"start of the run, {'?' if not end else ', '.join(f'{v:.2f}' for v in end)} at the end; each point one "
+            "`ltlplan.plan` in a child process, one run.")
+    parts = [text, "", render_targets(rows)]
+    for curve in CURVES:
+        mine = [r for r in rows if r.get("curve") == curve]
+        if mine:
+            parts += ["", render_curve(curve, mine)]
+    return "\n".join(parts)
+
+
+def write_figure(rows: list[dict], path) -> str | None:
+    """Draw every curve log-log (total time, and the time of one LP beside it), one panel each; the path, or None.
+
+    A point that ended without a plan is drawn hollow at its time (a lower bound of the time to a plan).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    curves = [c for c in CURVES if any(r.get("curve") == c and r.get("wall_s") for r in rows)]
+    if not curves:
+        return None
+    cols = min(3, len(curves))
+    rows_n = -(-len(curves) // cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.6 * cols, 3.2 * rows_n), dpi=100, squeeze=False)
+    for ax in axes.flat[len(curves):]:
+        ax.set_visible(False)
+    for ax, curve in zip(axes.flat, curves):
+        mine = sorted((r for r in rows if r.get("curve") == curve and r.get("wall_s")), key=lambda r: r["x"])
+        xs = [r["x"] for r in mine]
+        sat = [r.get("status") == "sat" for r in mine]
+        slope = loglog_slope([(r["x"], r["wall_s"]) for r, ok in zip(mine, sat) if ok])
+        label = "total" + ("" if slope is None else f" (slope {slope:.2f})")
+        line = ax.plot(xs, [r["wall_s"] for r in mine], marker="o", label=label)[0]
+        ax.plot([x for x, ok in zip(xs, sat) if not ok], [r["wall_s"] for r, ok in zip(mine, sat) if not ok],
+                marker="o", markersize=10, markerfacecolor="white", markeredgecolor=line.get_color(), linestyle="none")
+        one = [(r["x"], r["lp_s"] / r["lp_calls"]) for r in mine if r.get("lp_calls") and r.get("lp_s")]
+        if one:
+            ax.plot(*zip(*one), marker=".", linestyle="--", label="one LP")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(AXIS[curve][0])
+        ax.set_title(curve, fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    for row in axes:
+        row[0].set_ylabel("seconds")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return str(path)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run (or load) the curves, write the JSON and the document, print the tables."""
     p = argparse.ArgumentParser(prog="python -m benchmarks.scale", description=__doc__.split("\n\n")[0])
@@ -232,6 +294,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", metavar="JSON", help="write the result here")
     p.add_argument("--from", dest="source", metavar="JSON", help="render this earlier result instead of running")
     p.add_argument("--doc", metavar="MD", help="write the tables between the scale markers of this document")
+    p.add_argument("--figure", metavar="PNG", help="draw the curves (log-log, one panel a curve) here")
     p.add_argument("--child", nargs=2, metavar=("CURVE", "X"), help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
@@ -248,6 +311,8 @@ def main(argv: list[str] | None = None) -> int:
             with open(args.out, "w", encoding="utf-8") as fh:
                 json.dump(result, fh, indent=1)
     text = render(result)
+    if args.figure:
+        write_figure(result["rows"], args.figure)
     if args.doc:
         from benchmarks.report import update_document
 

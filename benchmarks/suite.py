@@ -130,6 +130,9 @@ class SuiteConfig:
     teams_dts: tuple[float, ...] = (0.5, 0.25)
     teams_timeout: float = 60.0
     teams_milp_time_limit: float = 60.0
+    # the "scale" section (benchmarks.scale): the curves and their points, one child process a point
+    scale_points: tuple[tuple[str, tuple[int, ...]], ...] | None = None  # None: benchmarks.scale.CURVES
+    scale_timeout: float = 60.0
     sampling_parts: tuple[str, ...] = ("ours", "milp", "ompl")  # a subset runs only those (e.g. in two processes)
 
     def __post_init__(self) -> None:
@@ -166,6 +169,7 @@ QUICK = SuiteConfig(
     sampling_spec_timeout=10.0, sampling_peer_dts=(1.0,), sampling_milp_time_limit=10.0, sampling_ompl_seeds=2,
     sampling_ompl_time_limit=5.0, sampling_free_end_passages=(1,), sampling_free_end_dts=(1.0,),
     teams_sizes=(2,), teams_dts=(0.5,), teams_timeout=10.0, teams_milp_time_limit=10.0,
+    scale_points=(("waypoints", (2, 4)), ("polygons", (10,)), ("n", (4,))), scale_timeout=20.0,
 )
 
 
@@ -564,8 +568,19 @@ def team_tasks(config: SuiteConfig, ompl=None) -> list[Task]:
                                                milp_time_limit=config.teams_milp_time_limit))
 
 
+def scale_tasks(config: SuiteConfig, ompl=None) -> list[Task]:
+    """The "scale" section: one task a point of :mod:`benchmarks.scale` (each in its own child process)."""
+    from benchmarks import scale
+
+    points = scale.CURVES.items() if config.scale_points is None else config.scale_points
+    return [Task(f"scale/{curve}/{x}",
+                 lambda curve=curve, x=x: [{"section": "scale", **scale.run_point(curve, x, config.scale_timeout)}])
+            for curve, xs in points for x in xs]
+
+
 TASKS = {"table1": table1_tasks, "fig4": fig4_tasks, "strategies": strategy_tasks, "ltl": ltl_tasks,
-         "encoding": encoding_tasks, "peers": peer_tasks, "sampling": sampling_tasks, "teams": team_tasks}
+         "encoding": encoding_tasks, "peers": peer_tasks, "sampling": sampling_tasks, "teams": team_tasks,
+         "scale": scale_tasks}
 
 
 def _log_line(rec: dict) -> str:
@@ -576,6 +591,8 @@ def _log_line(rec: dict) -> str:
         from benchmarks.teams import log_line
 
         return log_line(rec)
+    if section == "scale":
+        return f"scale {rec['curve']} {rec['x']}: {rec['status']} K={rec.get('K')} in {rec.get('wall_s')} s"
     if section == "peers":
         return _peer_line(rec)
     if section == "ltl":

@@ -46,3 +46,24 @@ def test_tables_show_the_slope_and_the_verification_share():
     assert "1 of 2 rows (not: n 16) | not met |" in render_targets(rows)
     meta = {"started": "now", "cpus": 2, "git": "abc", "timeout": 60.0, "load_start": [1, 2, 3], "load_end": [1, 1, 1]}
     assert "load average (1, 5, 15 min) 1.00, 2.00, 3.00 at the start" in render({"meta": meta, "rows": rows})
+
+
+def test_the_suite_runs_one_task_a_point_and_renders_the_block_and_the_figure(tmp_path):
+    from benchmarks import report, suite
+    from benchmarks.scale import render_suite, write_figure
+
+    config = suite.SuiteConfig(sections=("scale",), scale_points=(("waypoints", (2, 4)), ("n", (4,))))
+    assert [t.key for t in suite.TASKS["scale"](config)] == ["scale/waypoints/2", "scale/waypoints/4", "scale/n/4"]
+    full = suite.SuiteConfig(sections=("scale",))
+    assert len(suite.TASKS["scale"](full)) == sum(len(xs) for xs in CURVES.values())
+    recs = [dict(row("n", 4, wall=1.0), section="scale"), dict(row("n", 16, wall=4.0), section="scale"),
+            dict(row("hidden", 20, status="unknown", wall=61.0), section="scale")]
+    result = {"meta": {"load_average": {"start": [1.0, 1.0, 1.0], "end": [2.0, 2.0, 2.0]}}, "records": recs}
+    block = report.render_sections(result)["scale"]
+    assert "| n = 100, 4 passages: total ≤ 10 s |  | not measured |" in block and "(against state dimension n)" in block
+    assert "Load average (1, 5, 15 min) 1.00, 1.00, 1.00 at the start" in block
+    assert render_suite({"records": []}) is None and "scale" not in report.render_sections({"records": []})
+    path = write_figure([r for r in recs], tmp_path / "scale.png")
+    assert path and (tmp_path / "scale.png").stat().st_size > 0
+    assert write_figure([], tmp_path / "none.png") is None
+    assert str(tmp_path / "scale.png") in report.write_figures(result, tmp_path)
