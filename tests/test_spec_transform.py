@@ -6,6 +6,7 @@ import math
 
 import pytest
 from hypothesis import given
+from hypothesis import strategies as st
 
 from ltlplan.errors import LtlplanWarning, SpecError
 from ltlplan.spec import (
@@ -178,3 +179,38 @@ def test_deep_let_expansion_is_checked():
 def test_let_expansion_shape():
     text = "let x1 = X a; let x2 = X x1; let x3 = X x2; x3 & F x1"
     assert parse(text) == And(Next(Next(Next(a))), Eventually(Next(a)))
+
+
+@given(formulas(), lassos(), st.data())
+def test_polarities_are_those_of_the_nnf_and_an_atom_of_one_polarity_is_monotone(f, lasso, data):
+    from ltlplan.spec import holds_finite, holds_lasso, nnf
+    from ltlplan.spec.formula import Atom as A, Not as N
+    from ltlplan.spec.semantics import holds_ltlf
+    from ltlplan.spec.transform import polarities
+
+    def nnf_polarities(g, out):
+        if isinstance(g, N):
+            out.setdefault(g.arg.name, set()).add(False)
+        elif isinstance(g, A):
+            out.setdefault(g.name, set()).add(True)
+        else:
+            for c in g.children():
+                nnf_polarities(c, out)
+        return out
+
+    pol = polarities(f)
+    assert pol == {k: frozenset(v) for k, v in nnf_polarities(nnf(f), {}).items()}
+    word, loop = lasso
+    for name, signs in pol.items():
+        if len(signs) != 1:
+            continue
+        (positive,) = signs
+        where = data.draw(st.sets(st.integers(0, len(word) - 1)))
+        # more of the atom where it is positive, less where it is negative
+        moved = tuple(((w | {name}) if positive else (w - {name})) if t in where else w for t, w in enumerate(word))
+        if holds_lasso(f, word, loop):
+            assert holds_lasso(f, moved, loop)
+        if holds_finite(f, word):
+            assert holds_finite(f, moved)
+        if holds_ltlf(f, word):
+            assert holds_ltlf(f, moved)

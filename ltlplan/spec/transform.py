@@ -151,6 +151,37 @@ def is_nnf(f: Formula) -> bool:
     return all(is_nnf(c) for c in f.children())
 
 
+def polarities(f: Formula) -> dict[str, frozenset[bool]]:
+    """Each atom's polarities in ``f``'s negation normal form: True where it occurs unnegated, False negated.
+
+    Read off ``f`` itself (``!`` flips, the left of ``->`` flips, both sides of
+    ``<->`` and ``xor`` get both), one pass over its DAG rather than its NNF.
+    An atom of one polarity only makes ``f`` monotone in it, since every NNF
+    operator is: with ``{True}``, a word that has the atom at more positions
+    satisfies ``f`` whenever the word does (for lassos, finite words and LTLf
+    alike); with ``{False}``, one that has it at fewer positions does.
+    """
+    out: dict[str, set[bool]] = {}
+    seen: set[tuple[int, bool]] = set()
+    stack = [(f, True)]
+    while stack:
+        g, pos = stack.pop()
+        if (id(g), pos) in seen:
+            continue
+        seen.add((id(g), pos))
+        if isinstance(g, Atom):
+            out.setdefault(g.name, set()).add(pos)
+        elif isinstance(g, Not):
+            stack.append((g.arg, not pos))
+        elif isinstance(g, Implies):
+            stack += [(g.left, not pos), (g.right, pos)]
+        elif isinstance(g, (Equiv, Xor)):
+            stack += [(g.left, True), (g.left, False), (g.right, True), (g.right, False)]
+        else:
+            stack += [(c, pos) for c in g.children()]
+    return {name: frozenset(p) for name, p in out.items()}
+
+
 def next_depth(formula: Formula) -> int:
     """How deep ``X`` is nested in ``formula`` (0: no ``X``)."""
     memo: dict[int, int] = {}
@@ -168,5 +199,5 @@ def stutter_invariant(formula: Formula) -> bool:
     return next_depth(formula) == 0
 
 
-__all__ = ["atoms", "size", "depth", "substitute", "conjuncts", "conjunction", "nnf", "is_nnf", "next_depth",
-           "stutter_invariant"]
+__all__ = ["atoms", "size", "depth", "substitute", "conjuncts", "conjunction", "nnf", "is_nnf", "polarities",
+           "next_depth", "stutter_invariant"]
