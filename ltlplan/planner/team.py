@@ -17,11 +17,12 @@ read as ``r``) is a one-robot mission in its own world (``world.view(i)``), and
   loop starts at ``L = max l_i`` and has the period ``lcm(p_i)``), and the team
   plan is judged by the team verifier (:func:`~ltlplan.verify.team.verify_team_plan`),
   the separation included.  When no start delay keeps the robots apart, the
-  joint search (:func:`~ltlplan.planner.team_joint.plan_joint`) is tried; if it
-  finds no plan either, the answer is ``unknown`` (``stopped_in
-  "separation"``, with the pair and step in ``stats.verification_messages``),
-  never ``unsat``: the robots planned apart might be kept apart by a longer
-  joint search;
+  joint search (:func:`~ltlplan.planner.team_joint.plan_joint`) is tried: its
+  plan, or its proof that none exists (``unsat``, for instance no run of the
+  robots' cells keeps them apart), is the answer; otherwise the answer is
+  ``unknown`` (``stopped_in "separation"``, with the pair and step in
+  ``stats.verification_messages``): the robots planned apart might be kept
+  apart by a longer joint search;
 * otherwise (a conjunct mixing robots, a "some robot" atom ``r``, a count) →
   the joint search decides: :mod:`ltlplan.planner.team_joint`.
 
@@ -154,7 +155,7 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
     if team is None and any(f.startswith("separation") for f in failures):  # the joint search may keep them apart
         joint = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
                            **joint_options)
-        if joint.status == SAT:
+        if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
         where = StoppedIn.SEPARATION if any(f.startswith("separation") for f in failures) else (

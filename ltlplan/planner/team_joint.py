@@ -57,6 +57,7 @@ from ltlplan.errors import SizeLimitReached, SolverError, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner.emptiness import letters_of, proof_graph
 from ltlplan.planner.lemmas import LemmaStore
+from ltlplan.planner.team_proof import UNSAT_SEPARATION, separation_proof
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, PlanStats, TeamPlan
 from ltlplan.planner.start import drift, forced_cells, initial_cells
 from ltlplan.verify import verify_team_plan
@@ -376,6 +377,8 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
     try:
         if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
             return answer(UNSAT, 0, reason=UNSAT_TEAM_GRAPH)
+        if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
+            return answer(UNSAT, 0, reason=UNSAT_SEPARATION)
         limit = DEFAULT_MAX_HORIZON if max_horizon is None else int(max_horizon)
         with encoder(world, robots, formula) as enc:
             for K in range(1, limit + 1):
