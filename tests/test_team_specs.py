@@ -25,7 +25,14 @@ CASES = [
     ("doorway", "doorway", 0),
     ("exchange_corners", "corners", 0),
     ("drone_cart", "drone_ground", 0),
+    ("swap_corridor", "corridor", 3),
 ]
+
+#: Why each unsat mission is unsat, as the CLI prints it.
+REASONS = {
+    "locked_out": "reason: the part of robot 'bob' alone (F a & G !door) is unsat",
+    "swap_corridor": "reason: no run of the team's cells keeps the robots d apart and satisfies the formula",
+}
 
 
 def test_every_team_spec_is_listed():
@@ -47,7 +54,7 @@ def test_a_team_mission_through_the_cli(spec, world, code, tmp_path, capsys):
         out.write_text(json.dumps(data))
         assert main(["verify", str(out), "--world", str(world_file), "--spec", str(spec_file)]) == 1
     else:
-        assert "reason: the part of robot 'bob' alone (F a & G !door) is unsat" in printed
+        assert REASONS[spec] in printed
 
 
 def test_the_kept_apart_swap_keeps_its_distance_and_the_plot_draws_it(tmp_path):

@@ -14,7 +14,10 @@ atom, a count), :func:`plan_joint` runs the project's lazy loop over the team:
    robot each; the sample word (for formulas with ``X``) moves them all at
    once.  So when no run satisfies the formula, no team plan exists (the
    separation only removes plans): ``unsat``.  The product is built only up
-   to :data:`MAX_PRODUCT` nodes; above that nothing is claimed.
+   to :data:`MAX_PRODUCT` nodes; above that nothing is claimed.  When it has
+   a run and the world has a separation, the robots' cells cut into small
+   pieces, the states too close everywhere removed, are asked the same
+   (:func:`~ltlplan.planner.team_proof.separation_proof`).
 2. **Search** over bounds K = 1, 2, ...: :class:`~ltlplan.discrete.team.TeamEncoder`
    proposes every robot's cells and the shared loop (and the separation's
    sides).  Each robot's own LP (:func:`~ltlplan.continuous.check`) checks its

@@ -99,15 +99,20 @@ UNSAT_SEPARATION = "no run of the team's cells keeps the robots d apart and sati
 
 @dataclass(frozen=True, eq=False)
 class Pieces:
-    """One robot's cover of its free space: each piece's vertices and letter, the meeting pairs, the start pieces."""
+    """One robot's cover of its free space: each piece (closed, convex) and letter, the meeting pairs, the start pieces."""
 
-    vertices: tuple[np.ndarray, ...]
+    polytopes: tuple[Polytope, ...]
     letters: tuple[frozenset[str], ...]
     edges: np.ndarray
     initial: tuple[int, ...]
 
     def __len__(self) -> int:
-        return len(self.vertices)
+        return len(self.polytopes)
+
+    @property
+    def vertices(self) -> tuple[np.ndarray, ...]:
+        """Each piece's vertices."""
+        return tuple(np.asarray(P.V, float) for P in self.polytopes)
 
 
 def cut_cell(P: Polytope, h: float, origin: np.ndarray, tol: float, limit: int) -> list[Polytope] | None:
@@ -156,7 +161,7 @@ def pieces_of(graph, letters, initial, x0, size: float, tol: float, limit: int =
     start_letters = {letters[c] for c in initial}
     starts = tuple(k for k, (P, w) in enumerate(zip(polys, labels))
                    if w in start_letters and np.all(P.A @ x0 <= P.b + tol))
-    return Pieces(tuple(np.asarray(P.V, float) for P in polys), tuple(labels), edges, starts)
+    return Pieces(tuple(polys), tuple(labels), edges, starts)
 
 
 def _cover(graph, letters, size: float, tol: float, limit: int):
@@ -261,19 +266,49 @@ def separation_proof(world, robots, formula: Formula, *, samples_only: bool, dea
 
 def _proof_at(world, robots, formula: Formula, size: float, deadline: float) -> bool | None:
     """:func:`separation_proof` with pieces of diameter at most ``size``."""
-    d = float(world.separation)
     tol = TOUCH_TOLERANCE * float(world.scale)
-    names = list(robots)
     pieces, cache = {}, {}
     for n, r in robots.items():
         x0 = np.asarray(r.robot.x0, float)[list(r.robot.position)]
         pieces[n] = pieces_of(r.graph, letters_of(r.graph.labels, r.regions), r.initial, x0, size, tol, cache=cache)
         if pieces[n] is None or not pieces[n].initial or time.perf_counter() > deadline:
             return None
-    sizes = tuple(len(pieces[n]) for n in names)
-    if math.prod(sizes) > MAX_STATES:
+    if math.prod(len(p) for p in pieces.values()) > MAX_STATES:
         return None
-    slack = 2 * tol + geometry_tolerance(world)
+    states = product(world, pieces)
+    if time.perf_counter() > deadline:
+        return None
+    adjacency, labels, initial = _components(states, [p.initial for p in pieces.values()])
+    if not initial:
+        return True  # no start keeps the robots apart: no plan at all
+    try:
+        return graph_satisfiable(adjacency, labels, initial, formula, deadline=deadline) is None
+    except (SizeLimitReached, TimeLimitReached):
+        return None
+
+
+@dataclass(frozen=True, eq=False)
+class Product:
+    """The team's states (one piece per robot, flat index ``np.ravel_multi_index(pieces, sizes)``) and moves.
+
+    ``kept[s]``: no pair of state s's pieces is too close everywhere; ``label[s]`` indexes ``team`` (the team
+    letters); ``src[e] -> dst[e]`` are the moves between kept states, both ways.
+    """
+
+    sizes: tuple[int, ...]
+    kept: np.ndarray
+    label: np.ndarray
+    team: tuple[frozenset[str], ...]
+    src: np.ndarray
+    dst: np.ndarray
+
+
+def product(world, pieces: dict[str, Pieces]) -> Product:
+    """The :class:`Product` of the robots' pieces (module docstring: the removal and the moves)."""
+    names = list(pieces)
+    d = float(world.separation)
+    slack = 2 * TOUCH_TOLERANCE * float(world.scale) + geometry_tolerance(world)
+    sizes = tuple(len(pieces[n]) for n in names)
     kept = np.ones(sizes, dtype=bool)
     for a, b in itertools.combinations(range(len(names)), 2):
         close = too_close(pieces[names[a]].vertices, pieces[names[b]].vertices, d, slack)
@@ -282,27 +317,12 @@ def _proof_at(world, robots, formula: Formula, size: float, deadline: float) -> 
         kept &= ~close.reshape(shape)
     kept = kept.ravel()
     label, team = _team_labels(world, names, pieces)
-    src, dst = [], []
-    for k in range(len(names)):
-        s, t = _moves(sizes, [pieces[n].edges for n in names], (k,), kept)
-        src.append(s)
-        dst.append(t)
+    moves = [_moves(sizes, [pieces[n].edges for n in names], (k,), kept) for k in range(len(names))]
     switching = [_switching_edges(pieces[n]) for n in names]
-    for size in range(2, len(names) + 1):
-        for subset in itertools.combinations(range(len(names)), size):
-            s, t = _moves(sizes, switching, subset, kept)
-            src.append(s)
-            dst.append(t)
-    if time.perf_counter() > deadline:
-        return None
-    src, dst = np.concatenate(src), np.concatenate(dst)
-    adjacency, labels, initial = _components(kept, label, team, src, dst, [pieces[n].initial for n in names], sizes)
-    if not initial:
-        return True  # no start keeps the robots apart: no plan at all
-    try:
-        return graph_satisfiable(adjacency, labels, initial, formula, deadline=deadline) is None
-    except (SizeLimitReached, TimeLimitReached):
-        return None
+    for together in range(2, len(names) + 1):
+        moves += [_moves(sizes, switching, subset, kept) for subset in itertools.combinations(range(len(names)), together)]
+    return Product(sizes, kept, label, tuple(team), np.concatenate([m[0] for m in moves]),
+                   np.concatenate([m[1] for m in moves]))
 
 
 def _switching_edges(p: Pieces) -> np.ndarray:
@@ -327,28 +347,29 @@ def _team_labels(world, names, pieces) -> tuple[np.ndarray, list[frozenset[str]]
     return code[np.ix_(*ids)].ravel(), team
 
 
-def _components(kept, label, team, src, dst, starts, sizes):
+def _components(states: Product, starts) -> tuple[list[tuple[int, ...]], list[frozenset[str]], list[int]]:
     """``(adjacency, labels, initial)`` of the kept states merged along same-letter moves, joined by the others."""
-    states = np.flatnonzero(kept)
+    kept, label, src, dst = states.kept, states.label, states.src, states.dst
+    nodes = np.flatnonzero(kept)
     index = np.full(len(kept), -1, dtype=np.int64)
-    index[states] = np.arange(len(states))
+    index[nodes] = np.arange(len(nodes))
     a, b = index[src], index[dst]
     same = label[src] == label[dst]
-    m = len(states)
+    m = len(nodes)
     graph = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(m, m))
     count, comp = connected_components(graph, directed=False)
     first = np.zeros(count, dtype=np.int64)
-    first[comp[::-1]] = states[::-1]  # some state of each component (all carry its letter)
+    first[comp[::-1]] = nodes[::-1]  # some state of each component (all carry its letter)
     u, v = comp[a[~same]], comp[b[~same]]
     joined = np.unique(np.minimum(u, v) * count + np.maximum(u, v))
     adjacency = [[] for _ in range(count)]
     for u, v in zip((joined // count).tolist(), (joined % count).tolist()):
         adjacency[u].append(v)
         adjacency[v].append(u)
-    start_states = np.ravel_multi_index(np.array(list(itertools.product(*starts))).T, sizes)
+    start_states = np.ravel_multi_index(np.array(list(itertools.product(*starts))).T, states.sizes)
     initial = sorted({int(comp[index[s]]) for s in start_states if kept[s]})
-    return [tuple(sorted(x)) for x in adjacency], [team[label[s]] for s in first], initial
+    return [tuple(sorted(x)) for x in adjacency], [states.team[label[s]] for s in first], initial
 
 
-__all__ = ["separation_proof", "pieces_of", "too_close", "max_distances", "Pieces", "UNSAT_SEPARATION",
+__all__ = ["separation_proof", "pieces_of", "product", "too_close", "max_distances", "Pieces", "Product", "UNSAT_SEPARATION",
            "MAX_PIECES", "MAX_STATES", "PIECE_FRACTIONS"]
