@@ -267,14 +267,16 @@ def separation_proof(world, robots, formula: Formula, *, samples_only: bool, dea
 def _proof_at(world, robots, formula: Formula, size: float, deadline: float) -> bool | None:
     """:func:`separation_proof` with pieces of diameter at most ``size``."""
     tol = TOUCH_TOLERANCE * float(world.scale)
+    if 3 ** len(robots) > MAX_STATES:  # the set moves enumerate 3^N choices (each robot: stays, old or new piece)
+        return None
     pieces, cache = {}, {}
     for n, r in robots.items():
         x0 = np.asarray(r.robot.x0, float)[list(r.robot.position)]
         pieces[n] = pieces_of(r.graph, letters_of(r.graph.labels, r.regions), r.initial, x0, size, tol, cache=cache)
         if pieces[n] is None or not pieces[n].initial or time.perf_counter() > deadline:
             return None
-    if math.prod(len(p) for p in pieces.values()) > MAX_STATES:
-        return None
+        if math.prod(len(p) for p in pieces.values()) > MAX_STATES:  # checked as the robots come: no wasted cuts
+            return None
     states = product(world, pieces)
     if time.perf_counter() > deadline:
         return None
