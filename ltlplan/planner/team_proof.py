@@ -149,7 +149,7 @@ def pieces_of(graph, letters, initial, x0, size: float, tol: float, limit: int =
     None when the cut would make more than ``limit`` pieces.  ``cache`` keeps the cut of cells met before (robots
     of one world often share their cells).
     """
-    key = (size, tuple(letters), tuple((c.A.tobytes(), c.b.tobytes()) for c in graph.cells))
+    key = (size, limit, tuple(letters), tuple((c.A.tobytes(), c.b.tobytes()) for c in graph.cells))
     cut = cache.get(key) if cache is not None else None
     if cut is None:
         cut = _cover(graph, letters, size, tol, limit)
@@ -272,10 +272,10 @@ def _proof_at(world, robots, formula: Formula, size: float, deadline: float) -> 
     pieces, cache = {}, {}
     for n, r in robots.items():
         x0 = np.asarray(r.robot.x0, float)[list(r.robot.position)]
-        pieces[n] = pieces_of(r.graph, letters_of(r.graph.labels, r.regions), r.initial, x0, size, tol, cache=cache)
+        limit = min(MAX_PIECES, MAX_STATES // math.prod(len(p) for p in pieces.values()))  # the product's guard too
+        pieces[n] = pieces_of(r.graph, letters_of(r.graph.labels, r.regions), r.initial, x0, size, tol, limit,
+                              cache=cache)
         if pieces[n] is None or not pieces[n].initial or time.perf_counter() > deadline:
-            return None
-        if math.prod(len(p) for p in pieces.values()) > MAX_STATES:  # checked as the robots come: no wasted cuts
             return None
     states = product(world, pieces)
     if time.perf_counter() > deadline:
