@@ -22,23 +22,39 @@ to the nominal's at the same sample, and between samples each region's label
 equal to the nominal's where the nominal's is the same at both ends of the
 piece (a region the nominal enters or leaves may switch anywhere on it).  A robust plan has no violation; a plan
 made without the disturbance, simulated the same way, shows what the tube buys.
+
+All runs advance together, one step at a time (R x n state arrays), and
+every check is asked of all runs' points at once (``World.point_clashes``,
+``World.labels_of_points``: the same answers as the one-point questions);
+a robot with a footprint keeps the exact one-point ``World.body_clash`` for
+its body, whose overlap depth is not a row test.  The random draws are made
+up front, mode by mode (:func:`draw`: every run's e_0, then the steps'
+disturbances of all runs, step by step), so the same seed gives the same
+runs on every call — runs of :func:`simulate` with a seed are reproducible,
+and :func:`replay` runs given draws through the same checks.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ltlplan.plans import FREE, Plan
 from ltlplan.verify import geometry_tolerance
-from ltlplan.world.paths import path_of
+from ltlplan.world.convex import row_products
+from ltlplan.world.paths import PathModel, path_of
+from ltlplan.world.world import OUTSIDE
 
 MODES = ("uniform", "vertex", "worst")
 #: Interior points checked on each path piece of a simulated run.
 PIECE_POINTS = 8
 #: Relative slack on the input and state bounds (rounding of the simulated sums).
 BOUND_TOLERANCE = 1e-9
+#: What a violation is about, in the order a run's step reports them: the sample's clash, its state bounds and its
+#: labels, the step's input, then the piece's clash and its labels (one violation per step and constraint: the first).
+_PHASES = ("sample clash", "state", "sample label", "input", "piece clash", "piece label")
 
 
 @dataclass(frozen=True)
@@ -52,18 +68,84 @@ class Violation:
 
 
 @dataclass(frozen=True)
+class ClosedLoop:
+    """What every simulated run shares: the closed loop, the nominal it tracks and the labels it is compared with.
+
+    ``names`` are the compared regions (sorted) and ``nominal`` the nominal's
+    labels, a (steps + 1, len(names)) boolean table.
+    """
+
+    world: object
+    mode: str
+    A: np.ndarray
+    B: np.ndarray
+    E: np.ndarray
+    K: np.ndarray
+    Z: np.ndarray
+    V: np.ndarray
+    position: tuple[int, ...]
+    piece: PathModel
+    names: tuple[str, ...]
+    nominal: np.ndarray
+
+    @property
+    def robot(self):
+        """The world's robot."""
+        return self.world.robot
+
+    @property
+    def dist(self):
+        """The robot's disturbance."""
+        return self.world.robot.disturbance
+
+    @property
+    def steps(self) -> int:
+        """The number of simulated steps (the plan's K and the ones after it)."""
+        return len(self.Z) - 1
+
+
+@dataclass(frozen=True)
+class _Found:
+    """The violations of all runs as arrays (one row each, in report order); :class:`Violation` s are made on demand.
+
+    ``phase`` indexes :data:`_PHASES`; ``point`` is the position checked (a
+    sample's or a piece point's), ``code`` the clash code (or the state
+    index), ``value`` the |u|_∞ or the state's value, ``labels`` the point's
+    labels (over ``ClosedLoop.names``), ``text`` a body's clash in words
+    (None for a point robot).
+    """
+
+    run: np.ndarray
+    step: np.ndarray
+    phase: np.ndarray
+    point: np.ndarray
+    code: np.ndarray
+    value: np.ndarray
+    labels: np.ndarray
+    text: np.ndarray | None
+
+
+@dataclass(frozen=True)
 class Simulation:
     """The runs' positions (runs, steps + 1, w) and every violation found."""
 
     runs: int
     steps: int
     mode: str
-    violations: tuple[Violation, ...]
+    found: _Found = field(repr=False)
+    loop: ClosedLoop = field(repr=False)
     positions: np.ndarray = field(repr=False)
+
+    @cached_property
+    def violations(self) -> tuple[Violation, ...]:
+        """Every violation, by run, then step, then the order a step's checks come in (:data:`_PHASES`)."""
+        f = self.found
+        return tuple(Violation(int(f.run[i]), int(f.step[i]), _constraint(f.phase[i], f.code[i]), _detail(self.loop, f, i))
+                     for i in range(len(f.run)))
 
     @property
     def failed_runs(self) -> int:
-        return len({v.run for v in self.violations})
+        return int(np.unique(self.found.run).size)
 
 
 def nominal_sequence(plan: Plan, *, extra: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -85,47 +167,8 @@ def nominal_sequence(plan: Plan, *, extra: int | None = None) -> tuple[np.ndarra
     return np.array(zs), np.array(vs)
 
 
-def _vertex(lo, hi, y) -> np.ndarray:
-    """The vertex of the box [lo, hi] furthest along y."""
-    return np.where(y >= 0, hi, lo)
-
-
-@dataclass(frozen=True)
-class _Loop:
-    """What every simulated run shares: the closed loop, the nominal it tracks and the labels it is compared with."""
-
-    world: object
-    mode: str
-    A: np.ndarray
-    B: np.ndarray
-    E: np.ndarray
-    K: np.ndarray
-    Z: np.ndarray
-    V: np.ndarray
-    P: np.ndarray
-    piece: object
-    names: frozenset
-    nominal_labels: list
-
-    @property
-    def robot(self):
-        """The world's robot."""
-        return self.world.robot
-
-    @property
-    def dist(self):
-        """The robot's disturbance."""
-        return self.world.robot.disturbance
-
-
-def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed: int | None = None,
-             K=None, atoms=None) -> Simulation:
-    """Simulate ``runs`` closed-loop runs of ``plan`` in ``world`` (which has a disturbance); see the module docstring.
-
-    ``K`` is the feedback gain: by default the plan's (``extra["robust"]["K"]``)
-    or, for a plan made without the disturbance, the world's.  ``atoms``: the
-    regions whose labels are compared (default: every region of the world).
-    """
+def closed_loop(plan: Plan, world, *, mode: str = "uniform", K=None, atoms=None) -> ClosedLoop:
+    """The closed loop of ``plan`` in ``world`` (which has a disturbance); ``K``, ``atoms`` as :func:`simulate`'s."""
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
     robot = world.robot
@@ -136,114 +179,247 @@ def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed:
         stated = plan.extra.get("robust", {}) if hasattr(plan.extra, "get") else {}
         K = stated.get("K", dist.K) if isinstance(stated, dict) else dist.K
     Z, V = nominal_sequence(plan)
-    P = np.eye(robot.n)[list(robot.position)]
+    position = tuple(int(i) for i in robot.position)
+    P = np.eye(robot.n)[list(position)]
     tol = geometry_tolerance(world)
-    names = frozenset(world.regions if atoms is None else atoms)
-    loop = _Loop(world, mode, np.asarray(robot.A), np.asarray(robot.B), np.asarray(dist.E), np.asarray(K, float),
-                 Z, V, P, path_of(robot), names, [world.labels_at(P @ z, tol=tol) & names for z in Z])
-    rng = np.random.default_rng(seed)
-    steps = len(Z) - 1
-    violations: list[Violation] = []
-    positions = np.empty((runs, steps + 1, len(robot.position)))
-    for r in range(runs):
-        _run(loop, r, rng, positions[r], violations)
-    return Simulation(runs=runs, steps=steps, mode=mode, violations=tuple(violations), positions=positions)
+    names = tuple(sorted(world.regions if atoms is None else set(atoms) & set(world.regions)))  # others never hold
+    nominal = np.array([[name in world.labels_at(P @ z, tol=tol) for name in names] for z in Z], dtype=bool)
+    nominal = nominal.reshape(len(Z), len(names))
+
+    def matrix(M):
+        return np.ascontiguousarray(M, dtype=float)
+
+    return ClosedLoop(world, mode, matrix(robot.A), matrix(robot.B), matrix(dist.E), matrix(K), Z, V, position,
+                      path_of(robot), names, nominal)
 
 
-def _start_error(loop: _Loop, r: int, rng) -> tuple[np.ndarray, np.ndarray | None]:
-    """Run r's initial error e_0 and, in ``worst`` mode, its constant disturbance (else None)."""
-    robot, dist = loop.robot, loop.dist
-    if loop.mode == "worst":
-        w = len(robot.position)
-        if r < 2 * w:
-            c = np.zeros(robot.n)
-            c[robot.position[r // 2]] = 1.0 if r % 2 == 0 else -1.0
-        else:
-            c = rng.normal(size=robot.n)
-        A_K = loop.A + loop.B @ loop.K
-        limit = np.linalg.solve((np.eye(robot.n) - A_K).T, c)  # (I − A_K)^{-T} c
-        return _vertex(dist.x0_lo, dist.x0_hi, c), _vertex(dist.lo, dist.hi, loop.E.T @ limit)
+def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed: int | None = None,
+             K=None, atoms=None) -> Simulation:
+    """Simulate ``runs`` closed-loop runs of ``plan`` in ``world`` (which has a disturbance); see the module docstring.
+
+    ``K`` is the feedback gain: by default the plan's (``extra["robust"]["K"]``)
+    or, for a plan made without the disturbance, the world's.  ``atoms``: the
+    regions whose labels are compared (default: every region of the world).
+    """
+    loop = closed_loop(plan, world, mode=mode, K=K, atoms=atoms)
+    e0, D = draw(loop, runs, np.random.default_rng(seed))
+    return replay(loop, e0, D)
+
+
+def _vertex(lo, hi, y) -> np.ndarray:
+    """The vertex of the box [lo, hi] furthest along y (row by row for an array of directions)."""
+    return np.where(y >= 0, hi, lo)
+
+
+def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """The runs' initial errors e_0 (runs, n) and disturbances d (steps, runs, m) of the loop's mode.
+
+    ``uniform`` and ``vertex`` draw every e_0, then each step's disturbances
+    of all runs; ``worst`` draws the random directions after the ± position
+    axes (runs 0 .. 2w-1) and holds each run's vertex for every step.
+    """
+    dist, n, m = loop.dist, loop.A.shape[0], len(loop.dist.lo)
+    lo, hi, x0_lo, x0_hi = (np.asarray(a, float) for a in (dist.lo, dist.hi, dist.x0_lo, dist.x0_hi))
+    if loop.mode == "uniform":
+        e0 = rng.uniform(x0_lo, x0_hi, size=(runs, n))
+        return e0, rng.uniform(lo, hi, size=(loop.steps, runs, m))
     if loop.mode == "vertex":
-        return np.where(rng.random(robot.n) < 0.5, dist.x0_lo, dist.x0_hi), None
-    return rng.uniform(dist.x0_lo, dist.x0_hi), None
+        e0 = np.where(rng.random((runs, n)) < 0.5, x0_lo, x0_hi)
+        return e0, np.where(rng.random((loop.steps, runs, m)) < 0.5, lo, hi)
+    w = len(loop.position)
+    c = np.zeros((runs, n))
+    axes = min(runs, 2 * w)
+    c[np.arange(axes), np.asarray(loop.position)[np.arange(axes) // 2]] = np.where(np.arange(axes) % 2 == 0, 1.0, -1.0)
+    c[axes:] = rng.normal(size=(runs - axes, n))
+    M = (np.eye(n) - (loop.A + loop.B @ loop.K)).T
+    # one direction at a time: a batched solve may round a zero component of a ± axis's limit to either sign
+    d = np.array([_vertex(lo, hi, loop.E.T @ np.linalg.solve(M, ci)) for ci in c]).reshape(runs, m)
+    return _vertex(x0_lo, x0_hi, c), np.broadcast_to(d, (loop.steps, runs, m))
 
 
-def _disturbance(loop: _Loop, d_fixed: np.ndarray | None, rng) -> np.ndarray:
-    """One step's disturbance d_t by the mode."""
-    dist = loop.dist
-    if loop.mode == "worst":
-        return d_fixed
-    if loop.mode == "vertex":
-        return np.where(rng.random(len(dist.lo)) < 0.5, dist.lo, dist.hi)
-    return rng.uniform(dist.lo, dist.hi)
+class _Report:
+    """The violations found so far, phase by phase, as arrays to be put in report order by :meth:`found`."""
+
+    def __init__(self, loop: ClosedLoop):
+        self.loop = loop
+        self.parts: list[dict] = []
+
+    def add(self, phase: str, t: int, runs: np.ndarray, *, point=None, code=None, value=None, labels=None,
+            text=None) -> None:
+        """Record violations of ``phase`` at step t for ``runs`` (indices), with what their details need."""
+        if not runs.size:
+            return
+        k, w, r = runs.size, len(self.loop.position), len(self.loop.names)
+        self.parts.append({
+            "run": runs, "step": np.full(k, t), "phase": np.full(k, _PHASES.index(phase)),
+            "point": np.full((k, w), np.nan) if point is None else point,
+            "code": np.full(k, -1) if code is None else code,
+            "value": np.full(k, np.nan) if value is None else value,
+            "labels": np.zeros((k, r), bool) if labels is None else labels,
+            "text": np.full(k, None, dtype=object) if text is None else text})
+
+    def found(self, body: bool) -> _Found:
+        """All violations in report order, one per run, step and constraint (the first in that order)."""
+        if not self.parts:
+            w, r = len(self.loop.position), len(self.loop.names)
+            empty = np.zeros(0, int)
+            return _Found(empty, empty, empty, np.zeros((0, w)), empty, np.zeros(0), np.zeros((0, r), bool),
+                          np.zeros(0, dtype=object) if body else None)
+        cols = {key: np.concatenate([p[key] for p in self.parts]) for key in self.parts[0]}
+        order = np.lexsort((cols["phase"], cols["step"], cols["run"]))
+        cols = {key: v[order] for key, v in cols.items()}
+        kind = _KIND_OF_PHASE[cols["phase"]]
+        kind[np.isin(cols["phase"], _CLASH_PHASES) & (cols["code"] == OUTSIDE)] = _CONSTRAINTS.index("workspace")
+        key = (cols["run"] * (self.loop.steps + 1) + cols["step"]) * len(_CONSTRAINTS) + kind
+        keep = np.sort(np.unique(key, return_index=True)[1])  # the first of each (run, step, constraint)
+        cols = {key_: v[keep] for key_, v in cols.items()}
+        return _Found(cols["run"], cols["step"], cols["phase"], cols["point"], cols["code"], cols["value"],
+                      cols["labels"], cols["text"] if body else None)
 
 
-def _run(loop: _Loop, r: int, rng, positions: np.ndarray, violations: list[Violation]) -> None:
-    """Simulate run r, writing its positions and appending its violations (one per step and kind)."""
-    robot, steps = loop.robot, len(loop.Z) - 1
+#: The constraint names a violation may carry.
+_CONSTRAINTS = ("obstacle", "workspace", "input", "state", "label")
+#: The phases of a clash, whose constraint is the workspace or an obstacle by the clash's code.
+_CLASH_PHASES = np.array([i for i, name in enumerate(_PHASES) if name.endswith("clash")])
+#: Each phase's constraint (index in :data:`_CONSTRAINTS`; a clash's is "obstacle" until its code says otherwise).
+_KIND_OF_PHASE = np.array([_CONSTRAINTS.index("obstacle" if name.endswith("clash") else name.split()[-1])
+                           for name in _PHASES])
+
+
+def _constraint(phase: int, code: int) -> str:
+    """The constraint a violation of ``phase`` (an index of :data:`_PHASES`) with ``code`` is about."""
+    name = _PHASES[int(phase)]
+    if name.endswith("clash"):
+        return "workspace" if code == OUTSIDE else "obstacle"
+    return name.split()[-1]
+
+
+def replay(loop: ClosedLoop, e0: np.ndarray, D: np.ndarray) -> Simulation:
+    """Run the runs with initial errors ``e0`` (runs, n) and disturbances ``D`` (steps, runs, m) and check them all."""
+    robot, steps = loop.robot, loop.steps
+    runs = len(e0)
     u_slack = BOUND_TOLERANCE * max(1.0, robot.u_max)
-    e, d_fixed = _start_error(loop, r, rng)
-    x = np.asarray(robot.x0, float) + e
-    seen: set[tuple[int, str]] = set()
-
-    def report(t: int, kind: str, detail: str) -> None:
-        if (t, kind) not in seen:
-            seen.add((t, kind))
-            violations.append(Violation(r, t, kind, detail))
-
+    body = not robot.footprint.is_point
+    report = _Report(loop)
+    pos = list(loop.position)
+    X = np.asarray(robot.x0, float) + np.asarray(e0, float)
+    positions = np.empty((runs, steps + 1, len(pos)))
+    s_values = np.arange(1, PIECE_POINTS + 1) / (PIECE_POINTS + 1)
     for t in range(steps + 1):
-        p = loop.P @ x
-        positions[t] = p
-        _check_sample(loop, t, x, p, report)
+        positions[:, t] = X[:, pos]
+        _check_samples(loop, t, X, report, body)
         if t == steps:
             break
-        u = loop.V[t] + loop.K @ (x - loop.Z[t])
-        if np.max(np.abs(u)) > robot.u_max + u_slack:
-            report(t, "input", f"|u|_inf = {np.max(np.abs(u)):.6g} > u_max = {robot.u_max:g}")
-        x_next = loop.A @ x + loop.B @ u + loop.E @ _disturbance(loop, d_fixed, rng)
-        _check_piece(loop, t, x, x_next, report)
-        x = x_next
+        U = loop.V[t] + row_products(loop.K, X - loop.Z[t])
+        u_inf = np.max(np.abs(U), axis=1)
+        over = np.flatnonzero(u_inf > robot.u_max + u_slack)
+        report.add("input", t, over, value=u_inf[over])
+        X_next = row_products(loop.A, X) + row_products(loop.B, U) + row_products(loop.E, D[t])
+        _check_pieces(loop, t, X, X_next, s_values, report, body)
+        X = X_next
+    return Simulation(runs=runs, steps=steps, mode=loop.mode, found=report.found(body), loop=loop, positions=positions)
 
 
-def _check_piece(loop: _Loop, t: int, x: np.ndarray, x_next: np.ndarray, report) -> None:
-    """Report piece t's violations at its interior points: the body's clash, and a label the nominal keeps changing.
+def _clashes(loop: ClosedLoop, Q: np.ndarray, body: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """The clash codes of the points Q (``World.point_clashes``) and, for a body, its clashes in words.
+
+    A body's clash is the exact one-point ``World.body_clash`` (code 0 for
+    any overlap, ``OUTSIDE`` for the workspace), point by point.
+    """
+    world = loop.world
+    if not body:
+        return world.point_clashes(Q), None
+    text = np.array([world.body_clash(q) for q in Q], dtype=object)
+    codes = np.array([-1 if c is None else 0 if "obstacle" in c else OUTSIDE for c in text], int)
+    return codes, text
+
+
+def _check_pieces(loop: ClosedLoop, t: int, X: np.ndarray, X_next: np.ndarray, s_values, report: _Report,
+                  body: bool) -> None:
+    """Record piece t's violations at its interior points: the body's clash, and a label the nominal keeps changing.
 
     A region whose nominal label is the same at samples t and t+1 must keep
     it all along the disturbed piece; one the nominal enters or leaves may
     change anywhere on it (the rule for disturbed pieces, docs/design.md).
+    Each run reports its piece's first clashing point and its first point
+    with a wrong label, in the order of s.
     """
-    world = loop.world
-    held = loop.names - (loop.nominal_labels[t] ^ loop.nominal_labels[t + 1])
-    want = loop.nominal_labels[t] & held
-    clashed = labelled = False
-    for s in np.arange(1, PIECE_POINTS + 1) / (PIECE_POINTS + 1):
-        q = loop.piece.point(loop.P, x, x_next, float(s))
-        clash = None if clashed else world.body_clash(q)
-        if clash is not None:
-            clashed = True
-            report(t, "obstacle" if "obstacle" in clash else "workspace",
-                   f"between samples {t} and {t + 1}: {np.round(q, 6).tolist()} {clash}")
-        if held and not labelled:
-            labels = world.labels_at(q, tol=0.0) & held
-            if labels != want:
-                labelled = True
-                report(t, "label", f"between samples {t} and {t + 1}: at {np.round(q, 6).tolist()} regions "
-                       f"{sorted(labels ^ want)} differ from the nominal's labels {sorted(want)} at both samples")
+    pos = list(loop.position)
+    ctrl = [X[:, pos]] + [row_products(C, X) for C in loop.piece.middle] + [X_next[:, pos]]
+    points = []
+    for s in s_values:  # de Casteljau, as PathModel.point
+        s = float(s)
+        pts = np.stack(ctrl)
+        while len(pts) > 1:
+            pts = (1 - s) * pts[:-1] + s * pts[1:]
+        points.append(pts[0])
+    Q = np.stack(points)  # (s, runs, w)
+    S, R, w = Q.shape
+    flat = Q.reshape(S * R, w)
+    codes, text = _clashes(loop, flat, body)
+    codes = codes.reshape(S, R)
+    runs, first = _first_along_s(codes != -1)
+    pick = first * R + runs
+    report.add("piece clash", t, runs, point=flat[pick], code=codes[first, runs],
+               text=None if text is None else text[pick])
+    held = loop.nominal[t] == loop.nominal[t + 1]
+    if held.any():
+        labels = loop.world.labels_of_points(flat, loop.names, tol=0.0)
+        wrong = np.any((labels != loop.nominal[t]) & held, axis=1).reshape(S, R)
+        runs, first = _first_along_s(wrong)
+        pick = first * R + runs
+        report.add("piece label", t, runs, point=flat[pick], labels=labels[pick])
 
 
-def _check_sample(loop: _Loop, t: int, x: np.ndarray, p: np.ndarray, report) -> None:
-    """Report sample t's violations: the body's clash, the state bounds, the labels against the nominal's."""
+def _first_along_s(hit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The runs (columns) with a hit at some piece point (rows) and the first such point of each."""
+    runs = np.flatnonzero(hit.any(axis=0))
+    return runs, np.argmax(hit[:, runs], axis=0)
+
+
+def _check_samples(loop: ClosedLoop, t: int, X: np.ndarray, report: _Report, body: bool) -> None:
+    """Record sample t's violations: the body's clash, the state bounds, the labels against the nominal's."""
     robot, world = loop.robot, loop.world
-    clash = world.body_clash(p)
-    if clash is not None:
-        report(t, "obstacle" if "obstacle" in clash else "workspace", f"position {np.round(p, 6).tolist()} {clash}")
+    p = X[:, list(loop.position)]
+    codes, text = _clashes(loop, p, body)
+    runs = np.flatnonzero(codes != -1)
+    report.add("sample clash", t, runs, point=p[runs], code=codes[runs], text=None if text is None else text[runs])
     if robot.state_bounds is not None:
         sb = np.asarray(robot.state_bounds)
-        out = np.flatnonzero((x < sb[:, 0] - BOUND_TOLERANCE * (1 + np.abs(sb[:, 0])))
-                             | (x > sb[:, 1] + BOUND_TOLERANCE * (1 + np.abs(sb[:, 1]))))
-        if out.size:
-            report(t, "state", f"x[{int(out[0])}] = {x[out[0]]:.6g} outside state_bounds")
-    labels = world.labels_at(p, tol=0.0) & loop.names
-    if labels != loop.nominal_labels[t]:
-        diff = sorted(labels ^ loop.nominal_labels[t])
-        report(t, "label", f"regions {diff} differ from the nominal's labels {sorted(loop.nominal_labels[t])}")
+        out = ((X < sb[:, 0] - BOUND_TOLERANCE * (1 + np.abs(sb[:, 0])))
+               | (X > sb[:, 1] + BOUND_TOLERANCE * (1 + np.abs(sb[:, 1]))))
+        runs = np.flatnonzero(out.any(axis=1))
+        index = np.argmax(out[runs], axis=1)
+        report.add("state", t, runs, code=index, value=X[runs, index])
+    labels = world.labels_of_points(p, loop.names, tol=0.0)
+    runs = np.flatnonzero(np.any(labels != loop.nominal[t], axis=1))
+    report.add("sample label", t, runs, point=p[runs], labels=labels[runs])
+
+
+def _names(loop: ClosedLoop, mask) -> list[str]:
+    """The sorted names of the regions where ``mask`` (over ``loop.names``) is true."""
+    return [name for name, on in zip(loop.names, mask) if on]
+
+
+def _detail(loop: ClosedLoop, f: _Found, i: int) -> str:
+    """Violation i's detail in words (the point, the obstacle or the bound, the regions that differ)."""
+    phase, t = _PHASES[int(f.phase[i])], int(f.step[i])
+    point = np.round(f.point[i], 6).tolist()
+    between = f"between samples {t} and {t + 1}: "
+    if phase.endswith("clash"):
+        code = int(f.code[i])
+        clash = (f.text[i] if f.text is not None else "is outside the workspace" if code == OUTSIDE
+                 else f"is inside obstacle '{loop.world.obstacles[code].name}'")
+        return (f"position {point} " if phase == "sample clash" else f"{between}{point} ") + clash
+    if phase == "state":
+        return f"x[{int(f.code[i])}] = {float(f.value[i]):.6g} outside state_bounds"
+    if phase == "input":
+        return f"|u|_inf = {float(f.value[i]):.6g} > u_max = {loop.robot.u_max:g}"
+    nominal = loop.nominal[t]
+    if phase == "sample label":
+        return (f"regions {_names(loop, f.labels[i] ^ nominal)} differ from the nominal's labels "
+                f"{_names(loop, nominal)}")
+    held = nominal == loop.nominal[t + 1]
+    want = nominal & held
+    return (f"{between}at {point} regions {_names(loop, (f.labels[i] & held) ^ want)} differ from the nominal's "
+            f"labels {_names(loop, want)} at both samples")

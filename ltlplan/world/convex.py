@@ -29,6 +29,19 @@ ROUNDING = 1e-12
 EXACT = 1e-11
 
 
+def row_products(M: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``M @ x`` for every row x of ``X`` (shape ``(..., k)``), bit for bit what ``M @ x`` gives one vector at a time.
+
+    A plain ``X @ M.T`` sums each product in another order (a matrix-matrix
+    kernel), so a point on a face may land on the other side of it than the
+    one-point predicates put it; numpy's stacked product does each row as the
+    matrix-vector product, in the same order (M is made C-contiguous, as the
+    one-vector callers' matrices are).
+    """
+    M = np.ascontiguousarray(M, dtype=float)
+    return (M @ np.asarray(X, dtype=float)[..., None])[..., 0]
+
+
 def unit_rows(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Scale each row of ``A p <= b`` to unit norm (rows must be non-zero)."""
     norms = np.linalg.norm(A, axis=1)

@@ -6,6 +6,10 @@ Every shape answers the exact-geometry questions the rest of ltlplan asks:
 * ``meets_segment(p, q, tol=)`` — the closed segment pq meets the *open*
   interior of the shape shrunk by ``tol`` (grazing or running along the
   boundary is not a meeting);
+* ``contains_points(P, tol=)`` and ``interior_points(P)`` — ``contains``
+  and ``meets_segment(p, p, tol=0)`` for each row of an ``(N, dim)`` array at
+  once, with the same answers as the one-point questions (the simulation of
+  many runs asks them for every sample and path point);
 * ``bounds``, ``measure`` (area or volume), ``to_dict()`` (the JSON form it was read from).
 
 :class:`PlanarSet` and :class:`EmptySet` are not read from files: they are
@@ -61,6 +65,12 @@ class Shape:
     def meets_segment(self, p, q, *, tol: float = 1e-9) -> bool:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def interior_points(self, P) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
     def to_dict(self) -> dict:  # pragma: no cover - abstract
         raise NotImplementedError
 
@@ -93,6 +103,23 @@ class _ConvexShape(Shape):
 
     def meets_segment(self, p, q, *, tol: float = 1e-9) -> bool:
         return convex.segment_meets_interior(self.A, self.b, np.asarray(p, float), np.asarray(q, float), tol)
+
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:
+        """Whether each row of P lies in the closed shape grown by ``tol`` (:meth:`contains`, row by row)."""
+        return np.all(convex.row_products(self.A, P) <= self.b + tol, axis=-1)
+
+    def interior_points(self, P) -> np.ndarray:
+        """Whether each row of P lies in the open interior: ``meets_segment(p, p, tol=0)`` row by row."""
+        return self._interior_of(convex.row_products(self.A, P))
+
+    def _interior_of(self, alpha: np.ndarray) -> np.ndarray:
+        """The point case of :func:`~ltlplan.world.convex.segment_meets_interior` for the rows ``alpha = A p``.
+
+        With q = p the direction terms vanish: p is inside iff every row
+        keeps the same rounding margin, computed in the same order.
+        """
+        c = self.b - 0.0 - convex.ROUNDING * (np.abs(self.b) + np.abs(alpha) + 0.0)
+        return np.all(alpha < c, axis=-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,6 +161,16 @@ class Box(_ConvexShape):
     def contains(self, p, *, tol: float = 1e-9) -> bool:
         p = np.asarray(p, dtype=float)
         return bool(np.all(p >= self.lo - tol) and np.all(p <= self.hi + tol))
+
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:
+        """Whether each row of P lies in the closed box grown by ``tol`` (:meth:`contains`, row by row)."""
+        P = np.asarray(P, dtype=float)
+        return np.all((P >= self.lo - tol) & (P <= self.hi + tol), axis=-1)
+
+    def interior_points(self, P) -> np.ndarray:
+        """Whether each row of P lies in the open box (the rows ``[I; -I] p`` are ``[p; -p]`` exactly)."""
+        P = np.asarray(P, dtype=float)
+        return self._interior_of(np.concatenate([P, -P], axis=-1))
 
     def to_dict(self) -> dict:
         return {"box": [[float(a), float(b)] for a, b in zip(self.lo, self.hi)]}
@@ -211,6 +248,14 @@ class Polygon(Shape):
         matrix = shapely.relate(seg, self.geometry)
         return matrix[0] != "F" or matrix[3] != "F"
 
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:
+        """Whether each row of P lies in the closed polygon grown by ``tol`` (:meth:`contains`, row by row)."""
+        return planar_contains(self.geometry, P, tol)
+
+    def interior_points(self, P) -> np.ndarray:
+        """Whether each row of P lies in the polygon's open interior: ``meets_segment(p, p, tol=0)`` row by row."""
+        return planar_interior(self.geometry, P)
+
     def _shrunk_by(self, tol: float):
         g = self._shrunk.get(tol)
         if g is None:
@@ -280,6 +325,14 @@ class PlanarSet(Shape):
         matrix = shapely.relate(seg, self.geometry)
         return matrix[0] != "F" or matrix[3] != "F"
 
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:
+        """Whether each row of P lies in the closed set grown by ``tol`` (:meth:`contains`, row by row)."""
+        return planar_contains(self.geometry, P, tol)
+
+    def interior_points(self, P) -> np.ndarray:
+        """Whether each row of P lies in the set's open interior: ``meets_segment(p, p, tol=0)`` row by row."""
+        return planar_interior(self.geometry, P)
+
     def to_dict(self) -> dict:
         raise ValueError("a computed planar set has no world-file form")
 
@@ -315,5 +368,40 @@ class EmptySet(Shape):
     def meets_segment(self, p, q, *, tol: float = 1e-9) -> bool:
         return False
 
+    def contains_points(self, P, *, tol: float = 1e-9) -> np.ndarray:
+        """No row of P is in the empty set."""
+        return np.zeros(np.shape(P)[:-1], dtype=bool)
+
+    def interior_points(self, P) -> np.ndarray:
+        """No row of P is in the empty set."""
+        return np.zeros(np.shape(P)[:-1], dtype=bool)
+
     def to_dict(self) -> dict:
         raise ValueError("the empty set has no world-file form")
+
+
+def planar_contains(geometry, P, tol: float) -> np.ndarray:
+    """Whether each row of the (N, 2) array P lies in the closed planar ``geometry`` grown by ``tol``.
+
+    ``covers`` of a point is ``intersects`` of it, which shapely answers for
+    many coordinates at once; ``tol > 0`` adds the points within ``tol`` of it.
+    """
+    P = np.asarray(P, dtype=float)
+    if geometry.is_empty:
+        return np.zeros(P.shape[:-1], dtype=bool)
+    inside = shapely.intersects_xy(geometry, P[..., 0], P[..., 1])
+    if tol > 0:
+        inside = inside | (shapely.distance(geometry, shapely.points(P)) <= tol)
+    return np.asarray(inside, dtype=bool)
+
+
+def planar_interior(geometry, P) -> np.ndarray:
+    """Whether each row of the (N, 2) array P lies in the open interior of the planar ``geometry``.
+
+    A point meets the interior of a polygon (the DE-9IM test of
+    ``meets_segment``) exactly when the polygon ``contains`` it.
+    """
+    P = np.asarray(P, dtype=float)
+    if geometry.is_empty:
+        return np.zeros(P.shape[:-1], dtype=bool)
+    return np.asarray(shapely.contains_xy(geometry, P[..., 0], P[..., 1]), dtype=bool)

@@ -33,6 +33,8 @@ from ltlplan.world.team import TeamAtom, check_start_separation, read_robots, re
 RELATIVE_TOLERANCE = 1e-9
 #: A footprint may overlap a shape by this fraction of the workspace diagonal (rounding) and still touch it only.
 TOUCH_TOLERANCE = 1e-11
+#: :meth:`World.point_clashes`' code of a point outside the workspace.
+OUTSIDE = -2
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,6 +199,36 @@ class World:
         """The names of the regions that hold at position p: whose closed label set (:attr:`label_shapes`) grown by ``tol`` contains p."""
         p = _point(p, self.dim)
         return frozenset(name for name, shape in self.label_shapes.items() if shape.contains(p, tol=tol))
+
+    def labels_of_points(self, P, names, *, tol: float = 1e-9) -> np.ndarray:
+        """The (N, len(names)) table of :meth:`labels_at` for the N rows of P: column j whether ``names[j]`` holds there."""
+        P = np.asarray(P, dtype=float).reshape(-1, self.dim)
+        shapes = self.label_shapes
+        out = np.zeros((len(P), len(names)), dtype=bool)
+        for j, name in enumerate(names):
+            out[:, j] = shapes[name].contains_points(P, tol=tol)
+        return out
+
+    def point_clashes(self, P) -> np.ndarray:
+        """:meth:`body_clash` of a point robot for the N rows of P at once, as codes.
+
+        Per row: ``-1`` in free space, ``OUTSIDE`` (-2) outside the closed
+        workspace, else the index in :attr:`obstacles` of the first obstacle
+        whose open interior holds the point — the obstacle :meth:`body_clash`
+        names.  Only for a point robot (a footprint's overlap is
+        :meth:`body_clash`'s alone).
+        """
+        if self.robot is None or not self.robot.footprint.is_point:
+            raise ValueError("point_clashes is for a point robot; ask body_clash about a footprint")
+        P = np.asarray(P, dtype=float).reshape(-1, self.dim)
+        codes = np.where(self.workspace.contains_points(P, tol=0.0), -1, OUTSIDE)
+        for i, ob in enumerate(self.obstacles):
+            olo, ohi = ob.shape.bounds
+            # obstacle_hit's box test first, then the exact one on the points it leaves
+            near = np.flatnonzero((codes == -1) & np.all((P >= olo) & (P <= ohi), axis=1))
+            if near.size:
+                codes[near[ob.shape.interior_points(P[near])]] = i
+        return codes
 
     def body_clash(self, p, robot: Robot | None = None) -> str | None:
         """What ``robot``'s footprint at position p overlaps (exactly), in words; None when it is in free space.
