@@ -1,18 +1,24 @@
 """Disturbances: robust against nominal plans under simulated disturbances, and the largest bound with a robust plan.
 
-``python -m benchmarks.disturbances [--worlds rooms maze2 maze4] [--dt 0.5 0.25] [--fractions 0 0.01 0.05 0.1 0.2]
-[--runs N] [--timeout T] [--bisect WORLD] [--out JSONL]``
+``python -m benchmarks.disturbances [--worlds rooms maze2 maze4] [--systems double random10] [--dt 0.5 0.25]
+[--fractions 0 0.01 0.05 0.1 0.2] [--runs N] [--timeout T] [--bisect WORLD] [--out JSONL]``
 
 Each instance is a bundled world (``specs/worlds/``: the rooms world with
-``F goal & G !hazard``, the mazes with ``F goal``) whose double integrator
-(ū = 1) is pushed by an acceleration ``d`` with ``|d_i| <= f·ū`` each step
-(``"disturbance": {"E": B, "box": ...}``: ``w = B d``, the LQR gain), for
-each time step dt and fraction f.  Per instance: the robust plan's status,
-K, time, the tube's width (twice the largest position half-width) and, for
-both the robust plan and the plan made without the disturbance (f = 0), the
-runs with a violation among ``--runs`` uniform and ``--runs`` vertex
-disturbances (:func:`ltlplan.planner.simulate.simulate`, which also checks
-the labels between samples).  ``--bisect WORLD`` then finds the largest f
+``F goal & G !hazard``, the mazes with ``F goal``) with its robot — the
+double integrator (``double``) or the random 10-state system of the other
+benchmarks (``random10``: :func:`benchmarks.systems.random_robot` with
+n = 10, seed 0, at the world's start) — pushed through its input matrix by
+``d`` with ``|d_i| <= f·ū`` each step (``"disturbance": {"E": B, "box":
+...}``: ``w = B d``, the LQR gain), for each time step dt and fraction f.
+Per instance: the robust plan's status, K, time and its ratio to the time
+of the plan made without the disturbance (f = 0), the tube's width (twice
+the largest position half-width), the minimum clearance of the plan's
+nominal path from the obstacles and the workspace's walls (measured on the
+world's shapes, :func:`ltlplan.planner.quality.clearance`) and that of the
+plan made without the disturbance, and, for both plans, the runs with a
+violation among ``--runs`` uniform and ``--runs`` vertex disturbances
+(:func:`ltlplan.planner.simulate.simulate`, which also checks the labels
+between samples).  ``--bisect WORLD`` then finds the largest f
 with a robust ``sat`` for that world at the first dt, to 5 % (relative), by
 bisection from the largest f of the table that was ``sat``.  One JSON line
 per run; a Markdown table at the end.  No timing assertion anywhere:
@@ -24,32 +30,73 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from benchmarks.systems import random_robot
 from ltlplan import plan
 from ltlplan.continuous.robust import tube_of
+from ltlplan.planner import quality
 from ltlplan.planner.simulate import simulate
 from ltlplan.world import World
 
 WORLDS = Path(__file__).resolve().parents[1] / "specs" / "worlds"
 SPECS = {"rooms": "F goal & G !hazard", "maze2": "F goal", "maze4": "F goal"}
+#: The robots: the world's double integrator, or the random system with 10 states (seed 0) in its place.
+SYSTEMS = ("double", "random10")
 #: The relative precision of the bisection over the disturbance bound.
 BISECT_PRECISION = 0.05
 
 
-def instance(name: str, dt: float, fraction: float) -> World:
-    """The bundled world ``name`` with dt and, for fraction > 0, an acceleration disturbance of ``fraction·ū``."""
+def instance(name: str, dt: float, fraction: float, system: str = "double") -> World:
+    """The bundled world ``name`` with ``system``'s robot, dt and, for fraction > 0, an input disturbance of ``fraction·ū``."""
     doc = json.loads((WORLDS / f"{name}.json").read_text())
     robot = dict(doc["robot"], dt=dt)
+    if system == "random10":
+        robot = random_robot(10, seed=0, dt=dt, u_max=float(robot["u_max"]), p0=robot["x0"][:2])
+    elif system != "double":
+        raise ValueError(f"system must be one of {SYSTEMS}, not {system!r}")
     if fraction > 0:
-        w = len(robot["x0"]) // 2
         bound = fraction * float(robot["u_max"])
-        B = np.vstack([0.5 * dt * dt * np.eye(w), dt * np.eye(w)])
-        robot["disturbance"] = {"E": B.tolist(), "box": [[-bound, bound]] * w}
+        if system == "double":
+            w = len(robot["x0"]) // 2
+            B = np.vstack([0.5 * dt * dt * np.eye(w), dt * np.eye(w)])
+        else:
+            B = np.asarray(robot["B"])
+        robot["disturbance"] = {"E": B.tolist(), "box": [[-bound, bound]] * B.shape[1]}
     doc["robot"] = robot
     return World.from_dict(doc, source=f"{name}.json")
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A plan and the seconds it took."""
+
+    plan: object
+    seconds: float
+
+
+def timed_plan(world: World, spec: str, timeout: float) -> Timed:
+    """``plan(world, spec)`` and its wall-clock time."""
+    started = time.perf_counter()
+    found = plan(world, spec, timeout=timeout)
+    return Timed(found, time.perf_counter() - started)
+
+
+def clearance(found, world: World) -> float | None:
+    """The minimum distance of ``found``'s (nominal) path from the obstacles and the walls of ``world`` (None without a plan).
+
+    Measured on the world's own shapes for its point robot
+    (:func:`ltlplan.planner.quality.clearance`), not the plan's
+    ``min_clearance_free_space``: a robust plan is judged with the tube as
+    its body, whose clearance is what the tube leaves to spare.
+    """
+    if not found.found:
+        return None
+    value = quality.clearance(found, world)["min_clearance_free_space"]
+    return None if value is None else round(float(value), 6)
 
 
 def _failed(found, world, runs: int, seed: int) -> dict:
@@ -57,19 +104,24 @@ def _failed(found, world, runs: int, seed: int) -> dict:
     return {mode: simulate(found, world, runs=runs, mode=mode, seed=seed).failed_runs for mode in ("uniform", "vertex")}
 
 
-def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float, nominal) -> dict:
+def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float, nominal: Timed,
+            system: str = "double") -> dict:
     """One row: the robust plan of the instance and the simulated violations of it and of ``nominal``."""
-    world = instance(name, dt, fraction)
-    started = time.perf_counter()
-    found = plan(world, SPECS[name], timeout=timeout)
-    row = {"world": name, "dt": dt, "fraction": fraction, "status": found.status.value,
-           "K": found.horizon if found.found else None, "time_s": round(time.perf_counter() - started, 3)}
+    world = instance(name, dt, fraction, system)
+    robust = timed_plan(world, SPECS[name], timeout)
+    found = robust.plan
+    row = {"world": name, "system": system, "dt": dt, "fraction": fraction, "status": found.status.value,
+           "K": found.horizon if found.found else None, "time_s": round(robust.seconds, 3),
+           "nominal_time_s": round(nominal.seconds, 3), "time_ratio": None,
+           "clearance_m": clearance(found, world), "nominal_clearance_m": clearance(nominal.plan, world)}
+    if found.found and nominal.plan.found:
+        row["time_ratio"] = round(robust.seconds / nominal.seconds, 3)
     if fraction > 0:
         row["tube_width"] = round(2 * float(np.max(tube_of(world.robot).position)), 6)
         if found.found:
             row["robust_failed"] = _failed(found, world, runs, seed=1)
-        if nominal is not None and nominal.found:
-            row["nominal_failed"] = _failed(nominal, world, runs, seed=1)
+        if nominal.plan.found:
+            row["nominal_failed"] = _failed(nominal.plan, world, runs, seed=1)
     return row
 
 
@@ -89,6 +141,8 @@ def bisect(name: str, dt: float, lo: float, hi: float, *, timeout: float) -> tup
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--worlds", nargs="+", default=list(SPECS), choices=list(SPECS))
+    ap.add_argument("--systems", nargs="+", default=list(SYSTEMS), choices=list(SYSTEMS),
+                    help="the robots (default both: the double integrator and the random 10-state system)")
     ap.add_argument("--dt", nargs="+", type=float, default=[0.5, 0.25])
     ap.add_argument("--fractions", nargs="+", type=float, default=[0.0, 0.01, 0.05, 0.1, 0.2])
     ap.add_argument("--runs", type=int, default=10_000, help="simulated runs per plan and mode (default 10000)")
@@ -100,18 +154,20 @@ def main(argv=None) -> None:
     out = open(args.out, "w", encoding="utf-8") if args.out else None
     try:
         for name in args.worlds:
-            for dt in args.dt:
-                nominal = plan(instance(name, dt, 0.0), SPECS[name], timeout=args.timeout)
-                for f in args.fractions:
-                    row = measure(name, dt, f, runs=args.runs, timeout=args.timeout, nominal=nominal)
-                    rows.append(row)
-                    line = json.dumps(row)
-                    print(line, flush=True)
-                    if out:
-                        out.write(line + "\n")
+            for system in args.systems:
+                for dt in args.dt:
+                    nominal = timed_plan(instance(name, dt, 0.0, system), SPECS[name], args.timeout)
+                    for f in args.fractions:
+                        row = measure(name, dt, f, runs=args.runs, timeout=args.timeout, nominal=nominal, system=system)
+                        rows.append(row)
+                        line = json.dumps(row)
+                        print(line, flush=True)
+                        if out:
+                            out.write(line + "\n")
         if args.bisect:
             dt = args.dt[0]
-            sat = [r["fraction"] for r in rows if r["world"] == args.bisect and r["dt"] == dt and r["status"] == "sat"]
+            sat = [r["fraction"] for r in rows
+                   if r["world"] == args.bisect and r["system"] == "double" and r["dt"] == dt and r["status"] == "sat"]
             lo = max(sat, default=0.0)
             hi = 2 * max(lo, 0.05)
             while plan(instance(args.bisect, dt, hi), SPECS[args.bisect], timeout=args.timeout).found:
@@ -127,15 +183,21 @@ def main(argv=None) -> None:
 
 def table(rows: list[dict], runs: int) -> str:
     """The Markdown table of ``rows``."""
-    lines = ["| world | dt | f·ū | status | K | time [s] | tube width [m] | robust: failed runs (uniform / vertex) "
-             f"| nominal: failed runs (uniform / vertex) of {runs} |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| world | system | dt | f·ū | status | K | time [s] | robust / nominal time | tube width [m] "
+             "| clearance [m] (robust / nominal) | robust: failed runs (uniform / vertex) "
+             f"| nominal: failed runs (uniform / vertex) of {runs} |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def pair(d):
         return "–" if d is None else f"{d['uniform']} / {d['vertex']}"
 
+    def number(x, form):
+        return "–" if x is None else format(x, form)
+
     for r in rows:
-        lines.append(f"| {r['world']} | {r['dt']:g} | {r['fraction']:g} | {r['status']} | {r['K'] or '–'} | "
-                     f"{r['time_s']:.2f} | {r.get('tube_width', 0):.4g} | {pair(r.get('robust_failed'))} | "
+        lines.append(f"| {r['world']} | {r.get('system', 'double')} | {r['dt']:g} | {r['fraction']:g} | {r['status']} | "
+                     f"{r['K'] or '–'} | {r['time_s']:.2f} | {number(r.get('time_ratio'), '.2f')} | "
+                     f"{r.get('tube_width', 0):.4g} | {number(r.get('clearance_m'), '.3g')} / "
+                     f"{number(r.get('nominal_clearance_m'), '.3g')} | {pair(r.get('robust_failed'))} | "
                      f"{pair(r.get('nominal_failed'))} |")
     return "\n".join(lines)
 

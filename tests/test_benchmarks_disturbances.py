@@ -16,6 +16,15 @@ def test_an_instance_pushes_the_robot_by_a_fraction_of_its_input_bound():
     assert bench.instance("maze2", 0.25, 0.0).robot.disturbance is None
 
 
+def test_the_random_system_is_pushed_through_its_own_input_matrix():
+    world = bench.instance("rooms", 0.5, 0.05, "random10")
+    robot = world.robot
+    assert robot.n == 10 and robot.dt == 0.5 and np.allclose(robot.p0, [2, 2])
+    d = robot.disturbance
+    assert np.allclose(d.E, robot.B) and d.E.shape == (10, 2) and np.allclose(d.hi, 0.05 * robot.u_max)
+    assert bench.instance("rooms", 0.5, 0.0, "random10").robot.disturbance is None
+
+
 def test_the_bisection_brackets_the_largest_bound_to_five_percent(monkeypatch):
     class Answer:
         def __init__(self, found):
@@ -34,7 +43,22 @@ def test_the_bisection_brackets_the_largest_bound_to_five_percent(monkeypatch):
 
 
 def test_the_table_has_a_row_per_run():
-    rows = [{"world": "maze2", "dt": 0.5, "fraction": 0.05, "status": "sat", "K": 70, "time_s": 3.2, "tube_width": 0.17,
-             "robust_failed": {"uniform": 0, "vertex": 0}, "nominal_failed": {"uniform": 40, "vertex": 50}}]
-    text = bench.table(rows, 50)
-    assert text.splitlines()[-1] == "| maze2 | 0.5 | 0.05 | sat | 70 | 3.20 | 0.17 | 0 / 0 | 40 / 50 |"
+    rows = [{"world": "maze2", "system": "random10", "dt": 0.5, "fraction": 0.05, "status": "sat", "K": 70,
+             "time_s": 3.2, "time_ratio": 1.6, "tube_width": 0.17, "clearance_m": 0.0851, "nominal_clearance_m": 1e-06,
+             "robust_failed": {"uniform": 0, "vertex": 0}, "nominal_failed": {"uniform": 40, "vertex": 50}},
+            {"world": "maze2", "system": "double", "dt": 0.5, "fraction": 0.1, "status": "unknown", "K": None,
+             "time_s": 30.1, "time_ratio": None, "tube_width": 0.34, "clearance_m": None, "nominal_clearance_m": 1e-06,
+             "nominal_failed": {"uniform": 50, "vertex": 50}}]
+    lines = bench.table(rows, 50).splitlines()
+    assert lines[-2] == "| maze2 | random10 | 0.5 | 0.05 | sat | 70 | 3.20 | 1.60 | 0.17 | 0.0851 / 1e-06 | 0 / 0 | 40 / 50 |"
+    assert lines[-1] == "| maze2 | double | 0.5 | 0.1 | unknown | – | 30.10 | – | 0.34 | – / 1e-06 | – | 50 / 50 |"
+
+
+def test_a_row_carries_the_clearances_and_the_time_ratio():
+    nominal = bench.timed_plan(bench.instance("maze2", 1.0, 0.0), "F goal", 30)
+    assert nominal.plan.found
+    row = bench.measure("maze2", 1.0, 0.05, runs=20, timeout=30, nominal=nominal)
+    assert row["status"] == "sat" and row["robust_failed"] == {"uniform": 0, "vertex": 0}
+    assert abs(row["time_ratio"] - row["time_s"] / row["nominal_time_s"]) < 0.01 * row["time_ratio"]  # of the rounded times
+    # the tube (a square here: both axes are pushed alike) keeps the robust path off the walls by its half-width
+    assert row["clearance_m"] >= row["tube_width"] / 2 - 1e-6 and row["nominal_clearance_m"] >= 0
