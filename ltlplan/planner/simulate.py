@@ -55,6 +55,13 @@ BOUND_TOLERANCE = 1e-9
 #: What a violation is about, in the order a run's step reports them: the sample's clash, its state bounds and its
 #: labels, the step's input, then the piece's clash and its labels (one violation per step and constraint: the first).
 _PHASES = ("sample clash", "state", "sample label", "input", "piece clash", "piece label")
+#: The constraint names a violation may carry.
+_CONSTRAINTS = ("obstacle", "workspace", "input", "state", "label")
+#: The phases of a clash, whose constraint is the workspace or an obstacle by the clash's code.
+_CLASH_PHASES = np.array([i for i, name in enumerate(_PHASES) if name.endswith("clash")])
+#: Each phase's constraint (index in :data:`_CONSTRAINTS`; a clash's is "obstacle" until its code says otherwise).
+_KIND_OF_PHASE = np.array([_CONSTRAINTS.index("obstacle" if name.endswith("clash") else name.split()[-1])
+                           for name in _PHASES])
 
 
 @dataclass(frozen=True)
@@ -277,21 +284,12 @@ class _Report:
                       cols["labels"], cols["text"] if body else None)
 
 
-#: The constraint names a violation may carry.
-_CONSTRAINTS = ("obstacle", "workspace", "input", "state", "label")
-#: The phases of a clash, whose constraint is the workspace or an obstacle by the clash's code.
-_CLASH_PHASES = np.array([i for i, name in enumerate(_PHASES) if name.endswith("clash")])
-#: Each phase's constraint (index in :data:`_CONSTRAINTS`; a clash's is "obstacle" until its code says otherwise).
-_KIND_OF_PHASE = np.array([_CONSTRAINTS.index("obstacle" if name.endswith("clash") else name.split()[-1])
-                           for name in _PHASES])
-
 
 def _constraint(phase: int, code: int) -> str:
     """The constraint a violation of ``phase`` (an index of :data:`_PHASES`) with ``code`` is about."""
-    name = _PHASES[int(phase)]
-    if name.endswith("clash"):
-        return "workspace" if code == OUTSIDE else "obstacle"
-    return name.split()[-1]
+    if int(phase) in _CLASH_PHASES and code == OUTSIDE:
+        return "workspace"
+    return _CONSTRAINTS[_KIND_OF_PHASE[int(phase)]]
 
 
 def replay(loop: ClosedLoop, e0: np.ndarray, D: np.ndarray) -> Simulation:
