@@ -161,3 +161,5 @@ def test_no_violation_is_no_violation_and_the_same_seed_gives_the_same_runs(gap_
     a, b = (simulate(gap_plan, _gap(DIST), runs=7, mode="vertex", seed=5) for _ in range(2))
     assert np.array_equal(a.positions, b.positions) and a.violations == b.violations
     assert a.failed_runs == len({v.run for v in a.violations}) > 0
+    assert a.count == len(a.violations) and a.first(3) == a.violations[:3]
+    assert [(int(r), int(t)) for r, t in zip(*a.where)] == [(v.run, v.step) for v in a.violations]

@@ -55,15 +55,15 @@ def run(args) -> int:
     result = simulate(plan, world, runs=args.runs, mode=args.disturbance, seed=args.seed, atoms=atoms)
     kind = "robust" if "robust" in plan.extra else "nominal (made without the disturbance)"
     print(f"simulated {result.runs} runs of {result.steps} steps, {args.disturbance} disturbances, {kind} plan")
-    print(f"violations: {len(result.violations)} in {result.failed_runs} of {result.runs} runs")
-    for v in result.violations[:SHOWN]:
+    print(f"violations: {result.count} in {result.failed_runs} of {result.runs} runs")
+    for v in result.first(SHOWN):
         print(f"  run {v.run}, step {v.step}, {v.constraint}: {v.detail}")
-    if len(result.violations) > SHOWN:
-        print(f"  ... and {len(result.violations) - SHOWN} more")
+    if result.count > SHOWN:
+        print(f"  ... and {result.count - SHOWN} more")
     if args.plot:
         _plot(world, plan, result, args.plot)
         print(f"wrote {args.plot}")
-    return 0 if not result.violations else 1
+    return 0 if not result.count else 1
 
 
 def _plot(world, plan, result, path: str) -> None:
@@ -86,9 +86,9 @@ def _plot(world, plan, result, path: str) -> None:
         ax.plot(run[:, 0], run[:, 1], color="tab:orange", lw=0.4, alpha=0.4)
     P = plan.positions
     ax.plot(P[:, 0], P[:, 1], color="black", lw=1.2, marker=".", label="nominal")
-    bad = [result.positions[v.run, v.step] for v in result.violations]
-    if bad:
-        B = __import__("numpy").array(bad)
+    runs, steps = result.where
+    if runs.size:
+        B = result.positions[runs, steps]
         ax.scatter(B[:, 0], B[:, 1], color="red", s=8, zorder=5, label="violations")
     ax.legend(loc="best")
     ax.set_aspect("equal")

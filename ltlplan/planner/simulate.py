@@ -58,10 +58,9 @@ _PHASES = ("sample clash", "state", "sample label", "input", "piece clash", "pie
 #: The constraint names a violation may carry.
 _CONSTRAINTS = ("obstacle", "workspace", "input", "state", "label")
 #: The phases of a clash, whose constraint is the workspace or an obstacle by the clash's code.
-_CLASH_PHASES = np.array([i for i, name in enumerate(_PHASES) if name.endswith("clash")])
-#: Each phase's constraint (index in :data:`_CONSTRAINTS`; a clash's is "obstacle" until its code says otherwise).
-_KIND_OF_PHASE = np.array([_CONSTRAINTS.index("obstacle" if name.endswith("clash") else name.split()[-1])
-                           for name in _PHASES])
+_CLASH_PHASES = frozenset(i for i, name in enumerate(_PHASES) if name.endswith("clash"))
+#: Each phase's constraint (a clash's is "obstacle" unless its code says the workspace).
+_PHASE_CONSTRAINT = tuple("obstacle" if i in _CLASH_PHASES else name.split()[-1] for i, name in enumerate(_PHASES))
 
 
 @dataclass(frozen=True)
@@ -146,9 +145,27 @@ class Simulation:
     @cached_property
     def violations(self) -> tuple[Violation, ...]:
         """Every violation, by run, then step, then the order a step's checks come in (:data:`_PHASES`)."""
+        return self.first(self.count)
+
+    @property
+    def count(self) -> int:
+        """The number of violations (without making them)."""
+        return len(self.found.run)
+
+    def first(self, k: int) -> tuple[Violation, ...]:
+        """The first ``k`` of :attr:`violations` (only those are put in words)."""
         f = self.found
-        return tuple(Violation(int(f.run[i]), int(f.step[i]), _constraint(f.phase[i], f.code[i]), _detail(self.loop, f, i))
-                     for i in range(len(f.run)))
+        k = min(int(k), self.count)
+        columns = zip(range(k), f.run[:k].tolist(), f.step[:k].tolist(), f.phase[:k].tolist(), f.code[:k].tolist(),
+                      f.value[:k].tolist(), np.round(f.point[:k], 6).tolist())
+        words: dict = {}
+        return tuple(Violation(r, t, _constraint(phase, code), _detail(self.loop, f, i, t, phase, code, value, point, words))
+                     for i, r, t, phase, code, value, point in columns)
+
+    @property
+    def where(self) -> tuple[np.ndarray, np.ndarray]:
+        """The run and the step of every violation, as two arrays (in the order of :attr:`violations`)."""
+        return self.found.run, self.found.step
 
     @property
     def failed_runs(self) -> int:
@@ -275,8 +292,8 @@ class _Report:
         cols = {key: np.concatenate([p[key] for p in self.parts]) for key in self.parts[0]}
         order = np.lexsort((cols["phase"], cols["step"], cols["run"]))
         cols = {key: v[order] for key, v in cols.items()}
-        kind = _KIND_OF_PHASE[cols["phase"]]
-        kind[np.isin(cols["phase"], _CLASH_PHASES) & (cols["code"] == OUTSIDE)] = _CONSTRAINTS.index("workspace")
+        kind = np.array([_CONSTRAINTS.index(c) for c in _PHASE_CONSTRAINT])[cols["phase"]]
+        kind[np.isin(cols["phase"], sorted(_CLASH_PHASES)) & (cols["code"] == OUTSIDE)] = _CONSTRAINTS.index("workspace")
         key = (cols["run"] * (self.loop.steps + 1) + cols["step"]) * len(_CONSTRAINTS) + kind
         keep = np.sort(np.unique(key, return_index=True)[1])  # the first of each (run, step, constraint)
         cols = {key_: v[keep] for key_, v in cols.items()}
@@ -287,9 +304,7 @@ class _Report:
 
 def _constraint(phase: int, code: int) -> str:
     """The constraint a violation of ``phase`` (an index of :data:`_PHASES`) with ``code`` is about."""
-    if int(phase) in _CLASH_PHASES and code == OUTSIDE:
-        return "workspace"
-    return _CONSTRAINTS[_KIND_OF_PHASE[int(phase)]]
+    return "workspace" if phase in _CLASH_PHASES and code == OUTSIDE else _PHASE_CONSTRAINT[phase]
 
 
 def replay(loop: ClosedLoop, e0: np.ndarray, D: np.ndarray) -> Simulation:
@@ -399,25 +414,35 @@ def _names(loop: ClosedLoop, mask) -> list[str]:
     return [name for name, on in zip(loop.names, mask) if on]
 
 
-def _detail(loop: ClosedLoop, f: _Found, i: int) -> str:
-    """Violation i's detail in words (the point, the obstacle or the bound, the regions that differ)."""
-    phase, t = _PHASES[int(f.phase[i])], int(f.step[i])
-    point = np.round(f.point[i], 6).tolist()
+def _detail(loop: ClosedLoop, f: _Found, i: int, t: int, phase: int, code: int, value: float, point: list,
+            words: dict) -> str:
+    """Violation i's detail in words (the point, the obstacle or the bound, the regions that differ).
+
+    ``t``, ``phase``, ``code``, ``value`` and ``point`` (rounded) are row i of
+    ``f`` as Python numbers, read once for all rows; ``words`` keeps the
+    label differences already put in words (runs repeat them step by step).
+    """
+    name = _PHASES[phase]
     between = f"between samples {t} and {t + 1}: "
-    if phase.endswith("clash"):
-        code = int(f.code[i])
+    if phase in _CLASH_PHASES:
         clash = (f.text[i] if f.text is not None else "is outside the workspace" if code == OUTSIDE
                  else f"is inside obstacle '{loop.world.obstacles[code].name}'")
-        return (f"position {point} " if phase == "sample clash" else f"{between}{point} ") + clash
-    if phase == "state":
-        return f"x[{int(f.code[i])}] = {float(f.value[i]):.6g} outside state_bounds"
-    if phase == "input":
-        return f"|u|_inf = {float(f.value[i]):.6g} > u_max = {loop.robot.u_max:g}"
+        return (f"position {point} " if name == "sample clash" else f"{between}{point} ") + clash
+    if name == "state":
+        return f"x[{code}] = {value:.6g} outside state_bounds"
+    if name == "input":
+        return f"|u|_inf = {value:.6g} > u_max = {loop.robot.u_max:g}"
+    key = (phase, t, f.labels[i].tobytes())
+    if key not in words:
+        words[key] = _label_words(loop, name, t, f.labels[i])
+    return words[key] if name == "sample label" else f"{between}at {point} {words[key]}"
+
+
+def _label_words(loop: ClosedLoop, phase: str, t: int, labels: np.ndarray) -> str:
+    """How ``labels`` (a run's, over ``loop.names``) differ from the nominal's at sample t or on piece t."""
     nominal = loop.nominal[t]
     if phase == "sample label":
-        return (f"regions {_names(loop, f.labels[i] ^ nominal)} differ from the nominal's labels "
-                f"{_names(loop, nominal)}")
+        return f"regions {_names(loop, labels ^ nominal)} differ from the nominal's labels {_names(loop, nominal)}"
     held = nominal == loop.nominal[t + 1]
     want = nominal & held
-    return (f"{between}at {point} regions {_names(loop, (f.labels[i] & held) ^ want)} differ from the nominal's "
-            f"labels {_names(loop, want)} at both samples")
+    return f"regions {_names(loop, (labels & held) ^ want)} differ from the nominal's labels {_names(loop, want)} at both samples"
