@@ -18,7 +18,7 @@ world's shapes, :func:`ltlplan.planner.quality.clearance`) and that of the
 plan made without the disturbance, and, for both plans, the runs with a
 violation among ``--runs`` uniform and ``--runs`` vertex disturbances
 (:func:`ltlplan.planner.simulate.simulate`, which also checks the labels
-between samples).  ``--bisect WORLD`` then finds the largest f
+between samples; the labels of the regions the spec names).  ``--bisect WORLD`` then finds the largest f
 with a robust ``sat`` for that world at the first dt, to 5 % (relative), by
 bisection from the largest f of the table that was ``sat``.  One JSON line
 per run; a Markdown table at the end.  No timing assertion anywhere:
@@ -40,6 +40,7 @@ from ltlplan import plan
 from ltlplan.continuous.robust import tube_of
 from ltlplan.planner import quality
 from ltlplan.planner.simulate import simulate
+from ltlplan.spec import atoms, parse
 from ltlplan.world import World
 
 WORLDS = Path(__file__).resolve().parents[1] / "specs" / "worlds"
@@ -99,9 +100,15 @@ def clearance(found, world: World) -> float | None:
     return None if value is None else round(float(value), 6)
 
 
-def _failed(found, world, runs: int, seed: int) -> dict:
-    """Runs with a violation of ``found`` in the disturbed ``world``, per disturbance mode."""
-    return {mode: simulate(found, world, runs=runs, mode=mode, seed=seed).failed_runs for mode in ("uniform", "vertex")}
+def _failed(found, world, spec: str, runs: int, seed: int) -> dict:
+    """Runs with a violation of ``found`` in the disturbed ``world``, per disturbance mode.
+
+    Only the labels of the regions ``spec`` names are compared: the tube
+    keeps those (the rooms world's r1..r4 may switch where the spec does not care).
+    """
+    names = atoms(parse(spec))
+    return {mode: simulate(found, world, runs=runs, mode=mode, seed=seed, atoms=names).failed_runs
+            for mode in ("uniform", "vertex")}
 
 
 def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float, nominal: Timed,
@@ -119,9 +126,9 @@ def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float,
     if fraction > 0:
         row["tube_width"] = round(2 * float(np.max(tube_of(world.robot).position)), 6)
         if found.found:
-            row["robust_failed"] = _failed(found, world, runs, seed=1)
+            row["robust_failed"] = _failed(found, world, SPECS[name], runs, seed=1)
         if nominal.plan.found:
-            row["nominal_failed"] = _failed(nominal.plan, world, runs, seed=1)
+            row["nominal_failed"] = _failed(nominal.plan, world, SPECS[name], runs, seed=1)
     return row
 
 
