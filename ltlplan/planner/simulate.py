@@ -301,7 +301,6 @@ class _Report:
                       cols["labels"], cols["text"] if body else None)
 
 
-
 def _constraint(phase: int, code: int) -> str:
     """The constraint a violation of ``phase`` (an index of :data:`_PHASES`) with ``code`` is about."""
     return "workspace" if phase in _CLASH_PHASES and code == OUTSIDE else _PHASE_CONSTRAINT[phase]
@@ -358,11 +357,11 @@ def _check_pieces(loop: ClosedLoop, t: int, X: np.ndarray, X_next: np.ndarray, s
     with a wrong label, in the order of s.
     """
     pos = list(loop.position)
-    ctrl = [X[:, pos]] + [row_products(C, X) for C in loop.piece.middle] + [X_next[:, pos]]
+    ctrl = np.stack([X[:, pos]] + [row_products(C, X) for C in loop.piece.middle] + [X_next[:, pos]])
     points = []
     for s in s_values:  # de Casteljau, as PathModel.point
         s = float(s)
-        pts = np.stack(ctrl)
+        pts = ctrl
         while len(pts) > 1:
             pts = (1 - s) * pts[:-1] + s * pts[1:]
         points.append(pts[0])
