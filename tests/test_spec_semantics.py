@@ -5,7 +5,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlplan.spec import (
@@ -308,3 +308,11 @@ def test_finite_truth_on_prefix_implies_lasso_truth_exhaustively(f, lasso):
     word, _ = lasso
     if holds_finite(f, word):
         assert all(holds_lasso(f, word, loop) for loop in range(len(word)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(formulas(), lassos(max_size=12))
+def test_lasso_fixpoints_agree_on_longer_loops(f, lasso):
+    """The backward-pass fixpoints against the quantifiers on lassos with long stems and long loops."""
+    word, loop = lasso
+    assert holds_lasso(f, word, loop) == direct_lasso(f, word, loop)

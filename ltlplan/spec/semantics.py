@@ -1,8 +1,10 @@
 """The semantic oracle: truth of an LTL formula on lasso words and on finite words (bounded and LTLf).
 
-These two functions are the reference every encoder and every plan is judged
+These functions are the reference every encoder and every plan is judged
 against.  They are deliberately small and follow the textbook definitions; speed
-is a non-goal (a formula of n nodes over K positions costs O(n K^2)).
+is a non-goal, but the verifier judges every plan with them, so the lasso
+fixpoints are solved in one backward pass (a formula of n nodes over K
+positions costs O(n K) under :func:`holds_lasso`, O(n K^2) under the finite ones).
 
 Words
 -----
@@ -32,6 +34,14 @@ usual fixpoints (μ least, ν greatest, sets of positions):
 
 and the Boolean connectives are pointwise (``xor``, ``->``, ``<->`` included).
 ``holds_lasso`` returns whether position 0 is in the set.
+
+Each fixpoint above is ``Z = {i : a_i ∨ (b_i ∧ succ(i) ∈ Z)}`` for two
+position sets a, b (``F g``: a = [g], b = all; ``G g``: a = ∅, b = [g];
+``U``/``W``: a = [h], b = [g]; ``R``/``M``: a = [g] ∩ [h], b = [h]).  Around
+the loop, unrolling the equation once from position ``loop`` gives
+``z_loop = c ∨ (d ∧ z_loop)``, whose least solution is c and greatest c ∨ d:
+one backward pass over the loop seeded with false (μ) or true (ν) yields
+``z_loop``, a second pass the rest of the loop, and one pass the stem.
 
 Finite (bounded, no-loop) semantics (:func:`holds_finite`)
 ----------------------------------------------------------
@@ -144,10 +154,11 @@ def _lasso_node(f: Formula, word: Word, succ: tuple[int, ...], memo: dict) -> tu
         return tuple(not v for v in vals[0])
     if isinstance(f, Next):
         return tuple(vals[0][succ[i]] for i in range(k))
+    loop = succ[-1]
     if isinstance(f, Eventually):
-        return _fixpoint(lambda i, z: vals[0][i] or z[succ[i]], k, least=True)
+        return _fixpoint(vals[0], (True,) * k, loop, least=True)
     if isinstance(f, Always):
-        return _fixpoint(lambda i, z: vals[0][i] and z[succ[i]], k, least=False)
+        return _fixpoint((False,) * k, vals[0], loop, least=False)
     g, h = vals
     if isinstance(f, And):
         return tuple(a and b for a, b in zip(g, h))
@@ -159,28 +170,30 @@ def _lasso_node(f: Formula, word: Word, succ: tuple[int, ...], memo: dict) -> tu
         return tuple((not a) or b for a, b in zip(g, h))
     if isinstance(f, Equiv):
         return tuple(a == b for a, b in zip(g, h))
-    if isinstance(f, Until):
-        return _fixpoint(lambda i, z: h[i] or (g[i] and z[succ[i]]), k, least=True)
-    if isinstance(f, WeakUntil):
-        return _fixpoint(lambda i, z: h[i] or (g[i] and z[succ[i]]), k, least=False)
-    if isinstance(f, Release):
-        return _fixpoint(lambda i, z: h[i] and (g[i] or z[succ[i]]), k, least=False)
-    if isinstance(f, StrongRelease):
-        return _fixpoint(lambda i, z: h[i] and (g[i] or z[succ[i]]), k, least=True)
+    if isinstance(f, (Until, WeakUntil)):
+        return _fixpoint(h, g, loop, least=isinstance(f, Until))
+    if isinstance(f, (Release, StrongRelease)):
+        return _fixpoint(tuple(x and y for x, y in zip(g, h)), h, loop, least=isinstance(f, StrongRelease))
     raise TypeError(f"not a formula node: {f!r}")
 
 
-def _fixpoint(step, k: int, *, least: bool) -> tuple[bool, ...]:
-    """Iterate ``Z := {i : step(i, Z)}`` from ∅ (least) or all positions (greatest).
+def _fixpoint(a: Sequence[bool], b: Sequence[bool], loop: int, *, least: bool) -> tuple[bool, ...]:
+    """The least (or greatest) Z with ``i ∈ Z ⇔ a_i ∨ (b_i ∧ succ(i) ∈ Z)`` on the lasso looping at ``loop``.
 
-    ``step`` is monotone, so the iteration is monotone and stops within K+1 rounds.
+    Backward passes (see the module docstring): the first pass over the loop,
+    seeded with the value of an undecided round (false for μ, true for ν),
+    ends with the exact ``z_loop``; the second pass carries it round the
+    loop once more, and the stem takes its successors' values.
     """
-    z = (not least,) * k
-    while True:
-        nz = tuple(bool(step(i, z)) for i in range(k))
-        if nz == z:
-            return z
-        z = nz
+    k = len(a)
+    z = [False] * k
+    nxt = not least
+    for _ in range(2):
+        for i in range(k - 1, loop - 1, -1):
+            nxt = z[i] = bool(a[i] or (b[i] and nxt))
+    for i in range(loop - 1, -1, -1):
+        nxt = z[i] = bool(a[i] or (b[i] and nxt))
+    return tuple(z)
 
 
 def holds_finite(f: Formula, word: Word) -> bool:
