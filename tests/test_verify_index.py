@@ -51,7 +51,7 @@ def worlds(draw):
 
 def near(draw, g, eps):
     """A point within a few tolerances of a corner or edge of some piece's box (a near miss), or anywhere."""
-    boxes = [bx for bx in (g.blocker_index, *g.region_index.values()) if len(bx.lo)]
+    boxes = [bx for bx in (g.blocker_index, g.region_index) if len(bx.lo)]
     lo = np.vstack([bx.lo for bx in boxes]) if boxes else np.zeros((0, 2))
     hi = np.vstack([bx.hi for bx in boxes]) if boxes else np.zeros((0, 2))
     finite = np.all(np.isfinite(lo) & np.isfinite(hi), axis=1)

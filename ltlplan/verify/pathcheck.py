@@ -67,37 +67,75 @@ def piece_box(piece: geo.Piece, w: int) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True, eq=False)
 class BoxIndex:
-    """Axis boxes of a sequence of pieces, to find the candidates near a point set in one vectorized test.
+    """Axis boxes and rows of a sequence of pieces, to find the candidates near a point set in vectorized tests.
 
     A piece is *not* a candidate for control points C and margin m when on some
     axis k all of C lie beyond its box grown by m + δ:  ``min_j C_jk > hi_k + m + δ``
-    or ``max_j C_jk < lo_k − m − δ``.  Then the box row (or, for a round piece,
-    the distance to its body, which is at least the axis gap) separates every
-    control point from the grown piece, so every exact check (segment clipping,
-    subdivision's first node, a sample's depth) finds nothing there: dropping
-    it changes no answer.  δ (relative 1e-9) keeps rounding on the safe side.
+    or ``max_j C_jk < lo_k − m − δ``; nor (given the pieces' rows ``A``, ``b``)
+    when one of its rows ``a·x <= β`` (β the row's bound plus a round piece's
+    radius) has every control point beyond it by more than m + δ:
+    ``min_j (a·C_j − β) > m + δ``.  Either way that row (or, for a round piece,
+    the distance to its body, which is at least the row's gap) separates every
+    control point from the piece grown by m, so every exact check (segment
+    clipping, subdivision's first node — for a round piece the same row test —,
+    a sample's depth) finds nothing there: dropping it changes no answer.
+    δ (relative 1e-9) keeps rounding on the safe side.
     """
 
     lo: np.ndarray  # (n, w)
     hi: np.ndarray  # (n, w)
+    A: np.ndarray | None = None  # (n, rows, w): each piece's rows, padded with 0 · x <= inf
+    b: np.ndarray | None = None  # (n, rows): their bounds, plus the piece's radius
 
     @staticmethod
     def of(pieces, w: int) -> "BoxIndex":
         boxes = [piece_box(pc, w) for pc in pieces]
         lo = np.array([bx[0] for bx in boxes], dtype=float).reshape(len(boxes), w)
         hi = np.array([bx[1] for bx in boxes], dtype=float).reshape(len(boxes), w)
-        return BoxIndex(lo, hi)
+        rows = max((len(pc.b) for pc in pieces), default=0)
+        A, b = np.zeros((len(pieces), rows, w)), np.full((len(pieces), rows), np.inf)
+        for k, pc in enumerate(pieces):
+            A[k, :len(pc.b)], b[k, :len(pc.b)] = pc.A, pc.b + pc.radius
+        return BoxIndex(lo, hi, A, b)
 
     def candidates(self, pts: np.ndarray, margin: float) -> np.ndarray:
         """Boolean mask of the pieces the points' hull may come within ``margin`` of."""
-        P = np.atleast_2d(np.asarray(pts, dtype=float))
-        cmin, cmax = P.min(axis=0), P.max(axis=0)
-        scale = 1.0 + float(np.max(np.abs(P)))
+        return self.candidates_each(np.atleast_2d(np.asarray(pts, dtype=float))[None], margin)[0]
+
+    def candidates_each(self, sets: np.ndarray, margin: float) -> np.ndarray:
+        """``(T, n)`` mask: row t is :meth:`candidates` of the point set ``sets[t]`` (``sets``: (T, k, w)).
+
+        Both tests run on every set and piece at once (in chunks of about
+        :data:`CHUNK` pairs), the row test on the box test's survivors only.
+        """
+        S = np.asarray(sets, dtype=float)
+        n = len(self.lo)
+        keep = np.zeros((len(S), n), dtype=bool)
+        step = max(1, CHUNK // max(1, n * S.shape[-1]))
+        for a in range(0, len(S) if n else 0, step):
+            keep[a:a + step] = self._chunk(S[a:a + step], margin)
+        return keep
+
+    def _chunk(self, S: np.ndarray, margin: float) -> np.ndarray:
+        cmin, cmax = S.min(axis=1)[:, None, :], S.max(axis=1)[:, None, :]  # (T, 1, w)
+        scale = 1.0 + np.max(np.abs(S), axis=(1, 2))  # (T,)
         with np.errstate(invalid="ignore"):
-            hi = self.hi + margin + 1e-9 * (scale + np.abs(self.hi))
-            lo = self.lo - margin - 1e-9 * (scale + np.abs(self.lo))
-        away = np.any(cmin[None, :] > hi, axis=1) | np.any(cmax[None, :] < lo, axis=1)
-        return ~away
+            hi = self.hi[None] + margin + 1e-9 * (scale[:, None, None] + np.abs(self.hi)[None])
+            lo = self.lo[None] - margin - 1e-9 * (scale[:, None, None] + np.abs(self.lo)[None])
+        keep = ~(np.any(cmin > hi, axis=2) | np.any(cmax < lo, axis=2))
+        if self.A is None or not keep.any():
+            return keep
+        T, J = np.nonzero(keep)
+        b = self.b[J]
+        with np.errstate(invalid="ignore"):
+            gap = np.min(self.A[J] @ np.swapaxes(S[T], 1, 2), axis=2) - b  # (pairs, rows): the nearest point's gap
+            far = np.any(gap > margin + 1e-9 * (scale[T][:, None] + np.abs(b)), axis=1)
+        keep[T[far], J[far]] = False
+        return keep
+
+
+#: About how many (point set, piece, axis) triples one vectorized step of the index tests.
+CHUNK = 1 << 20
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,37 +143,78 @@ class WorldPieces:
     """The world cut into closed convex pieces: what blocks the path, and each region's label set.
 
     ``blocker_index`` and ``region_index`` hold the pieces' axis boxes (in the
-    order of ``blockers``' pieces, and of each region's pieces) so that the
-    checks visit only the candidates; ``indexed=False`` visits every piece
-    (the reference the index must agree with).
+    order of ``blockers``' pieces, and of the regions' pieces in name order;
+    ``blocker_of`` and ``region_of`` name each box's owner) so that a check
+    tests every box in one vectorized step and visits only the candidates;
+    ``indexed=False`` visits every piece (the reference the index must agree with).
     """
 
     blockers: tuple[Blocker, ...]
     regions: Mapping[str, tuple[geo.Piece, ...]]
     blocker_index: BoxIndex | None = None
     blocker_of: np.ndarray | None = None  # (n,) the blocker of each indexed piece
-    region_index: Mapping[str, BoxIndex] | None = None
+    region_index: BoxIndex | None = None
+    region_of: np.ndarray | None = None  # (n,) the region (its place in name order) of each indexed piece
 
     def blocker_candidates(self, pts: np.ndarray, margin: float):
         """``(blocker, its candidate pieces)`` in blocker order, for the blockers with a candidate."""
-        if self.blocker_index is None:
-            return [(bl, bl.pieces) for bl in self.blockers]
-        mask = self.blocker_index.candidates(pts, margin)
-        out = []
-        for k in np.unique(self.blocker_of[mask]):
-            bl = self.blockers[int(k)]
-            start = int(np.searchsorted(self.blocker_of, k))
-            sub = mask[start:start + len(bl.pieces)]
-            out.append((bl, tuple(pc for pc, keep in zip(bl.pieces, sub) if keep)))
-        return out
+        return self.near(np.atleast_2d(np.asarray(pts, dtype=float))[None], margin).blockers(0)
 
-    def region_candidates(self, r: str, pts: np.ndarray, margin: float) -> tuple[geo.Piece, ...]:
-        """The pieces of region r that the points' hull may come within ``margin`` of."""
-        pieces = self.regions[r]
-        if self.region_index is None:
-            return pieces
-        mask = self.region_index[r].candidates(pts, margin)
-        return tuple(pc for pc, keep in zip(pieces, mask) if keep)
+    def region_candidates(self, pts: np.ndarray, margin: float) -> dict[str, tuple[geo.Piece, ...]]:
+        """The regions whose pieces the points' hull may come within ``margin`` of, each with those pieces.
+
+        A region left out has no such piece; unindexed, every region with all its pieces.
+        """
+        return self.near(np.atleast_2d(np.asarray(pts, dtype=float))[None], margin).regions(0)
+
+    def near(self, sets: np.ndarray, margin: float) -> "Near":
+        """The candidates of each point set ``sets[t]`` ((T, k, w): every sample, or every piece's control points)."""
+        if self.blocker_index is None:
+            return Near(self, None, None)
+        return Near(self, self.blocker_index.candidates_each(sets, margin),
+                    self.region_index.candidates_each(sets, margin))
+
+
+@dataclass(frozen=True, eq=False)
+class Near:
+    """The candidate pieces of each of T point sets, found for all of them at once (:meth:`WorldPieces.near`).
+
+    ``blocker_mask`` and ``region_mask`` are (T, n) rows of
+    :meth:`BoxIndex.candidates_each`; None (an unindexed world) keeps every piece.
+    """
+
+    g: WorldPieces
+    blocker_mask: np.ndarray | None
+    region_mask: np.ndarray | None
+
+    def blockers(self, t: int) -> list[tuple[Blocker, tuple[geo.Piece, ...]]]:
+        """``(blocker, its candidate pieces)`` for set t, in blocker order, for the blockers with a candidate."""
+        g = self.g
+        if self.blocker_mask is None:
+            return [(bl, bl.pieces) for bl in g.blockers]
+        return [(g.blockers[k], pcs) for k, pcs in _owned(self.blocker_mask[t], g.blocker_of,
+                                                          lambda k: g.blockers[k].pieces)]
+
+    def regions(self, t: int) -> dict[str, tuple[geo.Piece, ...]]:
+        """The regions with a candidate piece for set t, each with those pieces."""
+        g = self.g
+        if self.region_mask is None:
+            return dict(g.regions)
+        names = sorted(g.regions)
+        return {names[k]: pcs for k, pcs in _owned(self.region_mask[t], g.region_of, lambda k: g.regions[names[k]])}
+
+
+def _owned(mask: np.ndarray, owner: np.ndarray, pieces_of) -> list[tuple[int, tuple[geo.Piece, ...]]]:
+    """``(owner, its pieces kept by mask)`` for each owner with a kept piece, in owner order (``owner`` sorted;
+    ``pieces_of(k)``: owner k's pieces)."""
+    out = []
+    for k in np.unique(owner[mask]):
+        k = int(k)
+        pieces = pieces_of(k)
+        start = int(np.searchsorted(owner, k))
+        sub = mask[start:start + len(pieces)]
+        out.append((k, tuple(pc for pc, keep in zip(pieces, sub) if keep)))
+    return out
 
 
 def world_pieces(world, *, indexed: bool = True) -> WorldPieces:
@@ -151,11 +230,16 @@ def world_pieces(world, *, indexed: bool = True) -> WorldPieces:
     regions = {name: geo.pieces_of(shape) for name, shape in world.label_shapes.items()}
     if not indexed:
         return WorldPieces(tuple(blockers), regions)
-    w = world.dim
-    flat = [pc for bl in blockers for pc in bl.pieces]
-    owner = np.array([k for k, bl in enumerate(blockers) for _ in bl.pieces], dtype=int)
-    return WorldPieces(tuple(blockers), regions, BoxIndex.of(flat, w), owner,
-                       {name: BoxIndex.of(pcs, w) for name, pcs in regions.items()})
+    blocker_index, blocker_of = _index([bl.pieces for bl in blockers], world.dim)
+    region_index, region_of = _index([regions[r] for r in sorted(regions)], world.dim)
+    return WorldPieces(tuple(blockers), regions, blocker_index, blocker_of, region_index, region_of)
+
+
+def _index(groups: list, w: int) -> tuple[BoxIndex, np.ndarray]:
+    """One box index over the pieces of every group, and the group of each piece."""
+    flat = [pc for pieces in groups for pc in pieces]
+    owner = np.array([k for k, pieces in enumerate(groups) for _ in pieces], dtype=int)
+    return BoxIndex.of(flat, w), owner
 
 
 # ---------------------------------------------------------------------------- geometry checks
@@ -220,8 +304,12 @@ def _deepest(blocker: Blocker, ctrl: np.ndarray, iv: geo.Interval) -> tuple[floa
     return float(depths[k]), float(ss[k])
 
 
-def sample_safety(g: WorldPieces, p: np.ndarray, eps: float) -> str | None:
-    for bl, pieces in g.blocker_candidates(p, eps):
+def sample_safety(g: WorldPieces, p: np.ndarray, eps: float, candidates=None) -> str | None:
+    """Whether the sample p lies in free space, at distance > eps from its boundary (a message), else None.
+
+    ``candidates``: ``g.blocker_candidates(p, eps)`` when the caller found them already (:meth:`Near.blockers`).
+    """
+    for bl, pieces in g.blocker_candidates(p, eps) if candidates is None else candidates:
         if any(piece.depth(p) >= -eps for piece in pieces):
             d = bl.depth(p)
             ob = bl.name[len("obstacle "):]
@@ -237,9 +325,13 @@ def sample_safety(g: WorldPieces, p: np.ndarray, eps: float) -> str | None:
     return None
 
 
-def piece_safety(g: WorldPieces, ctrl: np.ndarray, p0: np.ndarray, eps: float) -> str | None:
+def piece_safety(g: WorldPieces, ctrl: np.ndarray, p0: np.ndarray, eps: float, candidates=None) -> str | None:
+    """Whether the path piece stays in free space, touching its boundary only at x0's position (a message), else None.
+
+    ``candidates``: ``g.blocker_candidates(ctrl, eps)`` when the caller found them already (:meth:`Near.blockers`).
+    """
     res = eps / 8
-    for bl, pieces in g.blocker_candidates(ctrl, eps):
+    for bl, pieces in g.blocker_candidates(ctrl, eps) if candidates is None else candidates:
         name = bl.name
         bad = []
         for piece in pieces:
@@ -295,16 +387,18 @@ def piece_labels(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozens
 
 
 def piece_events(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p0,
-                 eps: float) -> tuple[str | None, tuple[Event, ...]]:
+                 eps: float, candidates=None) -> tuple[str | None, tuple[Event, ...]]:
     """Each region of ``ap`` along one path piece: a message if it is not [0,1], empty, [0,s*] or [s*,1], else the switches.
 
     The switches are the s* of the regions the piece leaves or enters (``w0`` the labels at s = 0, ``w1`` at s = 1).
+    ``candidates``: ``g.region_candidates(ctrl, eps)`` when the caller found them already (:meth:`Near.regions`).
     """
-    found = _events(g, ctrl, w0, w1, ap, p0, eps)
+    found = _events(g, ctrl, w0, w1, ap, p0, eps, g.region_candidates(ctrl, eps) if candidates is None else candidates)
     return (found, ()) if isinstance(found, str) else (None, found)
 
 
-def _events(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p0, eps: float) -> str | tuple[Event, ...]:
+def _events(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p0, eps: float,
+            near: Mapping[str, tuple[geo.Piece, ...]]) -> str | tuple[Event, ...]:
     res = eps / 8
     leave: list[tuple[str, float]] = []
     enter: list[tuple[str, float]] = []
@@ -315,8 +409,8 @@ def _events(g: WorldPieces, ctrl, w0: frozenset, w1: frozenset, ap: frozenset, p
     def where(s: float) -> str:
         return f"{fmt_point(geo.path_point(ctrl, s))} (s = {s:.6g})"
 
-    for r in sorted(ap):
-        pieces = g.region_candidates(r, ctrl, eps)
+    for r in sorted(ap & (w0 | w1 | set(near))):  # a region of neither sample with no candidate is not met
+        pieces = near.get(r, ())
         ivs = geo.merge([iv for pc in pieces for iv in geo.piece_intervals(pc, ctrl, eps, resolution=res)], ctrl, eps)
         if any(iv.kind == "undecided" for iv in ivs):
             iv = next(iv for iv in ivs if iv.kind == "undecided")

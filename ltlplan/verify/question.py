@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ltlplan.plans import FREE, SAT, STAY, Plan
+from ltlplan.world.shapes import ConvexPolytope
 
 #: Relative tolerance for equalities (dynamics, x_0, loop closure) and bounds.
 TOLERANCE = 1e-6
@@ -36,9 +39,37 @@ def geometry_tolerance(world) -> float:
 
 
 def recompute_labels(world, positions) -> tuple[frozenset[str], ...]:
-    """The regions (closed, within eps) containing each position."""
+    """The regions (closed, within eps) containing each position: :meth:`~ltlplan.world.World.labels_at` of each.
+
+    Only the (position, region) pairs that :func:`_may_hold` keeps are asked; the others hold no label.
+    """
     eps = geometry_tolerance(world)
-    return tuple(world.labels_at(p, tol=eps) for p in positions)
+    shapes = world.label_shapes
+    P = np.asarray(positions, dtype=float).reshape(len(positions), world.dim)
+    names = list(shapes)
+    held: list[set[str]] = [set() for _ in range(len(P))]
+    if names:
+        near = np.array([_may_hold(shapes[r], P, eps) for r in names])
+        for k, t in zip(*np.nonzero(near)):
+            if shapes[names[k]].contains(P[t], tol=eps):
+                held[t].add(names[k])
+    return tuple(frozenset(h) for h in held)
+
+
+def _may_hold(shape, P: np.ndarray, tol: float) -> np.ndarray:
+    """Which points may lie in ``shape`` grown by ``tol``: those within its bounds grown by tol (and a rounding δ).
+
+    A box, a polygon or a planar set grown by tol (``contains``: the closed
+    set, or within distance tol of it) lies within its bounds grown by tol;
+    a convex polytope is grown row by row (``A x <= b + tol``), which may reach
+    past its bounds at a sharp vertex, so every point is kept.
+    """
+    if isinstance(shape, ConvexPolytope):
+        return np.ones(len(P), dtype=bool)
+    lo, hi = (np.asarray(v, dtype=float) for v in shape.bounds)
+    slack = tol + 1e-9 * (1.0 + float(np.max(np.abs(P), initial=0.0)))
+    with np.errstate(invalid="ignore"):
+        return np.all((P >= lo - slack - 1e-9 * np.abs(lo)) & (P <= hi + slack + 1e-9 * np.abs(hi)), axis=1)
 
 
 #: How each end rule of a run without a loop reads (``free_end`` False / True), as the plan's claim and as the question.

@@ -97,27 +97,31 @@ def _numbers_problem(plan: Plan, robot, tol: float) -> str | None:
 
 def _sample_problem(plan: Plan, world, g, ap, P: np.ndarray, at_start: list[bool], eps: float) -> str | None:
     """Item 4's positions: every sample in free space, the plan's labels regions, no sample on a region's boundary."""
+    near = g.near(P[:, None, :], eps)
     for t, p in enumerate(P):
         if at_start[t]:
             continue  # x0's own position is in free space (checked above); it may lie on a wall
-        bad = sample_safety(g, p, eps)
+        bad = sample_safety(g, p, eps, near.blockers(t))
         if bad:
             return f"step {t}: position {fmt_point(p)} {bad}"
     for t, names in enumerate(plan.labels):
         strange = sorted(set(names) - set(world.regions))
         if strange:
             return f"step {t}: labels {sorted(names)} in the plan name {strange}, which are not regions of the world"
-    for t in range(1, plan.horizon + 1):
-        if at_start[t]:
-            continue
-        for r in sorted(ap):
-            d = geo.boundary_distance(world.label_shapes[r], P[t])
-            if d <= eps:
-                return (
-                    f"step {t}: position {fmt_point(P[t])} lies on the boundary of region {r!r} (distance {d:.3g} <= {eps:.3g}):"
-                    " a sample away from x0 must lie clearly inside or outside every region of the spec"
-                )
-    return None
+    steps = [t for t in range(1, plan.horizon + 1) if not at_start[t]]
+    names = sorted(ap)
+    if not steps or not names:
+        return None
+    D = np.column_stack([geo.boundary_distances(world.label_shapes[r], P[steps]) for r in names])
+    on = D <= eps
+    if not on.any():
+        return None
+    i, j = np.unravel_index(int(np.argmax(on)), on.shape)  # the first (step, region) in the order of steps, then names
+    t, r, d = steps[i], names[j], float(D[i, j])
+    return (
+        f"step {t}: position {fmt_point(P[t])} lies on the boundary of region {r!r} (distance {d:.3g} <= {eps:.3g}):"
+        " a sample away from x0 must lie clearly inside or outside every region of the spec"
+    )
 
 
 def _label_problem(plan: Plan, world, ap, P: np.ndarray, labels, eps: float) -> str | None:
@@ -134,14 +138,15 @@ def _label_problem(plan: Plan, world, ap, P: np.ndarray, labels, eps: float) -> 
 def _piece_problem(robot, g, P, ctrl, word, ap, p0, eps: float, deadline: float | None, events: list) -> str | None:
     """Item 5: every path piece in free space, its labels switching at most once; each piece's switches into ``events``."""
     kind = "arc" if path_of(robot).kind == "arc" else "segment"
+    near = g.near(np.array(ctrl), eps) if ctrl else None
     for t in range(len(ctrl)):
         if deadline is not None and time.perf_counter() > deadline:
             raise TimeLimitReached("the time limit", stage=StoppedIn.VERIFICATION)
         what = f"the {kind} {fmt_point(P[t])} -> {fmt_point(P[t + 1])}"
-        bad = piece_safety(g, ctrl[t], p0, eps)
+        bad = piece_safety(g, ctrl[t], p0, eps, near.blockers(t))
         if bad:
             return f"step {t}: {what} {bad}"
-        bad, found = piece_events(g, ctrl[t], word[t], word[t + 1], ap, p0, eps)
+        bad, found = piece_events(g, ctrl[t], word[t], word[t + 1], ap, p0, eps, near.regions(t))
         bad = bad or switch_problem([(s, r, k, ctrl[t]) for s, r, k in found], eps)
         if bad:
             return f"step {t}: along {what}, {bad}"
