@@ -42,25 +42,42 @@ def _overlapping(boxes_lo: np.ndarray, boxes_hi: np.ndarray, lo: np.ndarray, hi:
     return np.flatnonzero(np.all(boxes_hi > lo + tol, axis=1) & np.all(boxes_lo < hi - tol, axis=1))
 
 
+def _bounds(cells, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """The bounding boxes ``(lo, hi)`` ((n, w) each) of the cells' vertices."""
+    lo = np.array([c.V.min(axis=0) for c, _ in cells], dtype=float).reshape(-1, w)
+    hi = np.array([c.V.max(axis=0) for c, _ in cells], dtype=float).reshape(-1, w)
+    return lo, hi
+
+
 def cut(world, tol: float) -> list[tuple[Polytope, frozenset[str]]]:
     """Label-pure convex pieces of the free space (step 1 of the module docstring)."""
     cells: list[tuple[Polytope, frozenset[str]]] = [(_poly(world.workspace), frozenset())]
     shapes = [(_poly(o.shape), None) for o in world.obstacles if not o.shape.empty]
     shapes += [(_poly(s), name) for name, s in world.regions.items() if not s.empty]
+    lo, hi = _bounds(cells, 3)
     for Q, name in shapes:
-        lo = np.array([c.V.min(axis=0) for c, _ in cells])
-        hi = np.array([c.V.max(axis=0) for c, _ in cells])
-        touched = set(_overlapping(lo, hi, Q.V.min(axis=0), Q.V.max(axis=0), tol).tolist())
+        touched = _overlapping(lo, hi, Q.V.min(axis=0), Q.V.max(axis=0), tol)
+        if not len(touched):
+            continue
+        # each touched cell's pieces take its place, in order; the others keep theirs and their bounds
         out: list[tuple[Polytope, frozenset[str]]] = []
-        for k, (C, labels) in enumerate(cells):
-            if k not in touched:
-                out.append((C, labels))
-                continue
+        los, his, start = [], [], 0
+        for k in touched.tolist():
+            out.extend(cells[start:k])
+            los.append(lo[start:k])
+            his.append(hi[start:k])
+            C, labels = cells[k]
             pieces, inside = subtract(C, Q, tol)
-            out.extend((p, labels) for p in pieces)
+            new = [(p, labels) for p in pieces]
             if inside is not None and name is not None:
-                out.append((inside, labels | {name}))
-        cells = out
+                new.append((inside, labels | {name}))
+            out.extend(new)
+            new_lo, new_hi = _bounds(new, 3)
+            los.append(new_lo)
+            his.append(new_hi)
+            start = k + 1
+        out.extend(cells[start:])
+        cells, lo, hi = out, np.vstack(los + [lo[start:]]), np.vstack(his + [hi[start:]])
     return cells
 
 
