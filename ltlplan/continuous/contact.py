@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 #: Directions probed around a vertex in 3D.
 PROBES_3D = 4000
@@ -66,7 +67,9 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
 
     ``cells`` are the convex cells of the free space (with their vertices),
     ``atoms`` the labels a formula can see (None: all), ``tol`` the distance
-    within which a point counts as on a row.
+    within which a point counts as on a row.  The vertices are visited in the
+    order they first appear; the cells holding each are found by
+    :func:`_holders`.
     """
     cells = tuple(cells)
     out = [np.array(r, dtype=bool) for r in real]
@@ -75,32 +78,116 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
     dim = cells[0].dim
     keep = None if atoms is None else frozenset(atoms)
     labels = [c.labels if keep is None else c.labels & keep for c in cells]
-    A = np.vstack([c.A for c in cells])
-    b = np.concatenate([c.b for c in cells])
-    starts = np.concatenate([[0], np.cumsum([len(c.b) for c in cells])])
-    rowful = np.diff(starts) > 0
     vertices = np.vstack([c.vertices for c in cells])
     grid = max(tol, 1e-12)
     _, first = np.unique(np.round(vertices / grid).astype(np.int64), axis=0, return_index=True)
+    points = vertices[np.sort(first)]
     probes = _sphere(PROBES_3D) if dim == 3 else None
-    for q in vertices[np.sort(first)]:
-        slack = A @ q - b
-        outside = np.zeros(len(cells), dtype=bool)  # per cell: q is off one of its rows (a cell without rows holds q)
-        outside[rowful] = np.logical_or.reduceat(slack > tol, starts[:-1][rowful])
-        holders = np.flatnonzero(~outside)
-        if len(holders) == 0:
-            continue
-        active = [np.flatnonzero(np.abs(slack[starts[i]:starts[i + 1]]) <= tol) for i in holders]
-        same_labels = len({labels[i] for i in holders}) == 1
-        if same_labels:
-            dirs = probes if dim == 3 else _directions_2d(np.vstack([cells[i].A[k] for i, k in zip(holders, active)]))
-            covered = np.zeros(len(dirs), dtype=bool)
-            for i, k in zip(holders, active):
-                inside = np.all(dirs @ cells[i].A[k].T <= 1e-12, axis=1) if len(k) else np.ones(len(dirs), bool)
-                covered |= inside
-            if covered.all():
-                continue  # the cells surround q and agree on its labels: not a contact point
-        for i, k in zip(holders, active):
-            if len(k) and not out[i][k].any():
-                out[i][k] = True
+    surround: dict = {}  # the cones' coverage depends on their normals only: many vertices share them
+    for holders, on in _holders(cells, points, tol):
+        if len(holders):
+            _mark(cells, labels, holders, on, probes, out, surround)
     return tuple(out)
+
+
+def _holders(cells, points: np.ndarray, tol: float):
+    """For each point q in order: the cells holding q (no row ``a·q - b > tol``; ascending) and their rows through q.
+
+    The rows through q are a (holders, rows) mask (``|a·q - b| <= tol``).
+    Only pairs that can hold are tested: a cell whose rows include the axis
+    rows ``±x_k <= β`` lies, grown by tol row by row, in the box those rows
+    bound grown by tol, so the points farther away (found with a k-d tree on
+    the box's enclosing ball) fail that row and do not hold; a cell without
+    such rows in every direction is tested against every point first
+    (:func:`_near_loose`).
+    """
+    n, w = len(cells), points.shape[1]
+    R = max(len(c.b) for c in cells)
+    A, b = np.zeros((n, R, w)), np.full((n, R), np.inf)  # padding rows 0·q <= inf: never off, never through q
+    for i, c in enumerate(cells):
+        A[i, :len(c.b)], b[i, :len(c.b)] = c.A, c.b
+    lo, hi = np.full((n, w), -np.inf), np.full((n, w), np.inf)
+    for k in range(w):
+        axis = np.zeros(w)
+        axis[k] = 1.0
+        up, down = np.all(A == axis, axis=2), np.all(A == -axis, axis=2)
+        hi[:, k] = np.min(np.where(up, b, np.inf), axis=1)
+        lo[:, k] = np.max(np.where(down, -b, -np.inf), axis=1)
+    boxed = np.all(np.isfinite(lo) & np.isfinite(hi), axis=1)
+    C, Q = [], []
+    if boxed.any():
+        centre = (lo[boxed] + hi[boxed]) / 2
+        radius = np.linalg.norm((hi[boxed] - lo[boxed]) / 2 + tol, axis=1) * (1 + 1e-9) + tol
+        for c, near in zip(np.flatnonzero(boxed), cKDTree(points).query_ball_point(centre, radius)):
+            C.append(np.full(len(near), c))
+            Q.append(np.asarray(near, dtype=int))
+    loose = np.flatnonzero(~boxed)
+    if len(loose):
+        c, q = _near_loose(A[loose], b[loose], points, tol)
+        C.append(loose[c])
+        Q.append(q)
+    C = np.concatenate(C).astype(int) if C else np.zeros(0, dtype=int)
+    Q = np.concatenate(Q).astype(int) if Q else np.zeros(0, dtype=int)
+    slack = np.einsum("prw,pw->pr", A[C], points[Q]) - b[C]
+    held = ~np.any(slack > tol, axis=1)
+    C, Q, on = C[held], Q[held], np.abs(slack[held]) <= tol
+    order = np.lexsort((C, Q))
+    C, Q, on = C[order], Q[order], on[order]
+    bounds = np.searchsorted(Q, np.arange(len(points) + 1))
+    for q in range(len(points)):
+        yield C[bounds[q]:bounds[q + 1]], on[bounds[q]:bounds[q + 1]]
+
+
+def _near_loose(A: np.ndarray, b: np.ndarray, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(cell, point)`` index pairs with no padded row ``a·q - b`` above tol plus a rounding margin (a superset of
+    the holding pairs, tested exactly afterwards), in blocks of about :data:`BLOCK` slacks."""
+    n, R, w = A.shape
+    margin = tol + 1e-9 * (1.0 + float(np.max(np.abs(points), initial=0.0)))
+    flat_A, flat_b = A.reshape(n * R, w), b.reshape(n * R)
+    C, Q = [], []
+    step = max(1, BLOCK // max(1, n * R))
+    for lo in range(0, len(points), step):
+        slack = (flat_A @ points[lo:lo + step].T - flat_b[:, None]).reshape(n, R, -1)
+        c, q = np.nonzero(~np.any(slack > margin, axis=1))
+        C.append(c)
+        Q.append(q + lo)
+    return np.concatenate(C), np.concatenate(Q)
+
+
+#: About how many (row, point) slacks one step of :func:`_near_loose` computes.
+BLOCK = 1 << 21
+
+
+def _mark(cells, labels, holders: np.ndarray, on: np.ndarray, probes, out: list, memo: dict) -> None:
+    """Make real the rows through q of the cells holding q, unless they surround q and agree on its labels.
+
+    ``on`` marks each holder's rows through q; ``memo`` holds the coverage of the cones already judged.
+    """
+    active = [np.flatnonzero(row) for row in on]
+    if len({labels[i] for i in holders}) == 1 and _surround(cells, holders, active, probes, memo):
+        return  # not a contact point
+    for i, k in zip(holders, active):
+        if len(k) and not out[i][k].any():
+            out[i][k] = True
+
+
+def _surround(cells, holders, active, probes, memo: dict) -> bool:
+    """Whether the tangent cones ``{d : a_k d <= 0}`` of the holders at q cover every direction (probed in 3D)."""
+    if any(not len(k) for k in active):
+        return True  # a holder with q inside it covers every direction
+    normals = np.vstack([cells[i].A[k] for i, k in zip(holders, active)])
+    key = tuple(sorted(cells[i].A[k].tobytes() for i, k in zip(holders, active)))  # the cones, in any order
+    if key not in memo:
+        memo[key] = _covered(normals, active, probes)
+    return memo[key]
+
+
+def _covered(normals: np.ndarray, active, probes) -> bool:
+    """Whether the cones of :func:`_surround` (``normals``: their rows, cone by cone) cover every direction."""
+    dirs = probes if probes is not None else _directions_2d(normals)
+    off = (dirs @ normals.T > 1e-12).astype(np.float32)  # (directions, active rows of all holders)
+    owner = np.repeat(np.arange(len(active)), [len(k) for k in active])
+    member = np.zeros((len(owner), len(active)), dtype=np.float32)
+    member[np.arange(len(owner)), owner] = 1.0
+    # a direction lies in a holder's cone when none of its rows is off; covered when it lies in some holder's
+    return bool(((off @ member) == 0).any(axis=1).all())
