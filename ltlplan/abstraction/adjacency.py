@@ -146,15 +146,39 @@ def _cross_point(q, p, sq: float, sp: float) -> tuple[float, float]:
 
 
 def candidate_pairs(los: np.ndarray, his: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Index arrays (I, J), I < J, of the boxes that touch or overlap (within tol)."""
+    """Index arrays (I, J), I < J, of the boxes that touch or overlap (within tol), sorted by I then J.
+
+    A sweep along the first axis: in the order of ``lo_0``, a box meets on that
+    axis exactly the later boxes whose ``lo_0`` is within ``hi_0 + tol`` (their
+    ``hi_0`` is past its ``lo_0``); the other axes are tested on those only,
+    with a looser tol, and the pairs found get the exact test.
+    """
+    n = len(los)
+    if n < 2:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    test = tol
+    tol = 2 * tol + 1e-12 * (1.0 + float(np.max(np.abs(his[np.isfinite(his)]), initial=0.0)))  # the sweep's: looser
+    order = np.argsort(los[:, 0], kind="stable")
+    lo, hi = los[order], his[order]
+    ends = np.searchsorted(lo[:, 0], hi[:, 0] + tol, side="right")
     I, J = [], []
-    for i in range(len(los) - 1):
-        ok = np.flatnonzero(np.all(his[i + 1 :] >= los[i] - tol, axis=1) & np.all(los[i + 1 :] <= his[i] + tol, axis=1))
-        I.append(np.full(len(ok), i))
-        J.append(ok + i + 1)
+    for a in range(n - 1):
+        b = np.arange(a + 1, max(a + 1, ends[a]))
+        if not len(b):
+            continue
+        ok = np.all(hi[b, 1:] >= lo[a, 1:] - tol, axis=1) & np.all(lo[b, 1:] <= hi[a, 1:] + tol, axis=1)
+        ok &= hi[b, 0] >= lo[a, 0] - tol
+        I.append(np.full(int(ok.sum()), order[a]))
+        J.append(order[b[ok]])
     if not I:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    return np.concatenate(I).astype(int), np.concatenate(J).astype(int)
+    I, J = np.concatenate(I).astype(int), np.concatenate(J).astype(int)
+    I, J = np.minimum(I, J), np.maximum(I, J)
+    key = np.lexsort((J, I))
+    I, J = I[key], J[key]
+    # the sweep's pairs, judged by the exact test (box I before box J)
+    ok = np.all(his[J] >= los[I] - test, axis=1) & np.all(los[J] <= his[I] + test, axis=1)
+    return I[ok], J[ok]
 
 
 def adjacent_pairs(polys: list[Polytope], tol: float) -> list[tuple[int, int, np.ndarray, float]]:

@@ -128,14 +128,16 @@ def _facet_overlap(ci: Cell, cj: Cell, h: int, hp: int) -> float:
 
 def _dedupe(A: np.ndarray, b: np.ndarray, real: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Drop rows that repeat an earlier row (collinear walls give the same row in both cells); a kept row is real if any copy was."""
-    keep: list[int] = []
     real = real.copy()
-    for k in range(len(b)):
-        same = [q for q in keep if np.abs(A[k] - A[q]).max() <= tol and abs(b[k] - b[q]) <= tol * (1 + abs(b[q]))]
-        if same:
-            real[same[0]] = max(real[same[0]], real[k])
-        else:
-            keep.append(k)
+    # repeats[k, q]: row k repeats the earlier row q (the bound's tolerance relative to the earlier row's)
+    repeats = np.tril((np.abs(A[:, None, :] - A[None, :, :]).max(axis=2, initial=0.0) <= tol)
+                      & (np.abs(b[:, None] - b[None, :]) <= tol * (1 + np.abs(b)[None, :])), -1)
+    keep = np.ones(len(b), dtype=bool)
+    for k in np.flatnonzero(repeats.any(axis=1)):
+        kept = np.flatnonzero(repeats[k] & keep)  # the rows before k are decided already
+        if len(kept):
+            keep[k] = False
+            real[kept[0]] = max(real[kept[0]], real[k])
     return A[keep], b[keep], real[keep]
 
 

@@ -75,12 +75,24 @@ def spans_facet(a: np.ndarray, F: np.ndarray, tol: float) -> bool:
 
 
 def dedupe_points(V: np.ndarray, tol: float) -> np.ndarray:
-    """``V`` without points within ``tol`` (max-norm) of an earlier one; order kept."""
-    keep: list[int] = []
-    for i, v in enumerate(V):
-        if not keep or np.min(np.max(np.abs(V[keep] - v), axis=1)) > tol:
-            keep.append(i)
-    return V[keep]
+    """``V`` without points within ``tol`` (max-norm) of an earlier kept one; order kept."""
+    V = np.asarray(V)
+    if len(V) > DEDUPE_BLOCK:
+        keep: list[int] = []
+        for i, v in enumerate(V):
+            if not keep or np.min(np.max(np.abs(V[keep] - v), axis=1)) > tol:
+                keep.append(i)
+        return V[keep]
+    # near[i, j], j < i: point i lies within tol of the earlier point j; only points with such a j can be dropped
+    near = np.tril(np.max(np.abs(V[:, None, :] - V[None, :, :]), axis=2, initial=0.0) <= tol, -1)
+    keep_mask = np.ones(len(V), dtype=bool)
+    for i in np.flatnonzero(near.any(axis=1)):
+        keep_mask[i] = not np.any(near[i] & keep_mask)  # the points before i are decided already
+    return V[keep_mask]
+
+
+#: Above this many points :func:`dedupe_points` compares each with the kept ones (no n × n table).
+DEDUPE_BLOCK = 512
 
 
 def canonical(A: np.ndarray, b: np.ndarray, V: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
