@@ -1,0 +1,285 @@
+"""The batched geometry of the verifier and of the 3D abstraction against the plain checks they replace.
+
+* The verifier's candidates (one box-and-row index over every sample and path
+  piece at once), its labels (asked only where a region's bounds allow) and
+  its on-boundary distances (one shapely call per region) must give
+  :func:`~ltlplan.verify.robot.check_robot` the very same result as visiting
+  every piece, asking ``World.labels_at`` at every sample and measuring every
+  distance one by one — on random plans whose first arc passes a polygon's
+  corner (an obstacle's or a region's) by a few tolerances, inside or out.
+* The contact rows (:mod:`ltlplan.continuous.contact`) found from a k-d tree
+  and each cell's axis rows must mark the rows the one-pass-per-vertex
+  reference marks, on random 3D box worlds, a polytope world and the 2D worlds.
+* The 3D cut and its box pairs, ``dedupe_points`` and the transition rows'
+  dedupe must equal their loops.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, reject, settings
+from hypothesis import strategies as st
+
+from benchmarks.scenarios import boxes_3d
+from ltlplan.abstraction import abstract, adjacency, decompose3d
+from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
+from ltlplan.continuous import contact, transitions
+from ltlplan.continuous import problem as P
+from ltlplan.errors import WorldError
+from ltlplan.verify import geometry as geo
+from ltlplan.verify import robot as vrobot
+from ltlplan.verify.pathcheck import world_pieces
+from ltlplan.verify.question import geometry_tolerance
+from ltlplan.world import World, load_world
+from ltlplan.world.convex import dedupe_points, subtract
+from tests.support.verify_helpers import plan, simulate, world
+
+pytestmark = pytest.mark.filterwarnings("ignore::ltlplan.errors.LtlplanWarning")
+
+WORLDS = Path(__file__).resolve().parents[1] / "specs" / "worlds"
+
+# ---------------------------------------------------------------------------- the verifier
+
+
+def _shape(draw):
+    x, y = draw(st.integers(1, 30)) / 4, draw(st.integers(1, 30)) / 4
+    dx, dy = draw(st.integers(1, 8)) / 4, draw(st.integers(1, 8)) / 4
+    if draw(st.booleans()):
+        return {"box": [[x, x + dx], [y, y + dy]]}
+    return {"polygon": [[x, y], [x + dx, y], [x, y + dy]]}
+
+
+def _corners(spec: dict) -> list[tuple[float, float]]:
+    if "box" in spec:
+        (x0, x1), (y0, y1) = spec["box"]
+        return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    return [tuple(p) for p in spec["polygon"]]
+
+
+@st.composite
+def corner_plans(draw):
+    """A world of boxes and triangles and a plan whose first piece passes a shape's corner within a few eps."""
+    obstacles = [{"name": f"o{i}", **_shape(draw)} for i in range(draw(st.integers(0, 4)))]
+    regions = {f"r{i}": _shape(draw) for i in range(draw(st.integers(1, 3)))}
+    shapes = [o for o in obstacles] + list(regions.values())
+    corner = np.array(draw(st.sampled_from([c for s in shapes for c in _corners(s)])), float)
+    arc = draw(st.booleans())
+    v = np.array([draw(st.floats(-1, 1)), draw(st.floats(-1, 1))])
+    u = np.array([draw(st.floats(-0.5, 0.5)), draw(st.floats(-0.5, 0.5))])
+    off = np.array([draw(st.floats(-4, 4)), draw(st.floats(-4, 4))]) * 1e-9 * 10.0  # a few eps of a 10 m world
+    if arc:  # γ(1/2) = p + v/2 + u/8 with dt = 1: the arc's midpoint is at the corner, give or take off
+        p = corner - v / 2 - u / 8 + off
+        robot = {"model": "double_integrator", "dt": 1.0, "x0": [*p, *v], "u_max": 1.0}
+    else:  # the chord's midpoint
+        p = corner - u / 2 + off
+        robot = {"model": "single_integrator", "dt": 1.0, "x0": list(p), "u_max": 1.0}
+    fp = draw(st.sampled_from([{}, {}, {"radius": 0.1}]))
+    try:
+        w = world({"box": [[-2, 12], [-2, 12]]}, {**robot, **fp}, obstacles=obstacles, regions=regions)
+    except WorldError:
+        reject()
+    steps = draw(st.integers(1, 6))
+    inputs = [u] + [np.array([draw(st.floats(-1, 1)), draw(st.floats(-1, 1))]) for _ in range(steps - 1)]
+    X = simulate(w, inputs)
+    eps = geometry_tolerance(w)
+    labels = [w.labels_at(x[list(w.robot.position)], tol=eps) for x in X]
+    return w, plan(w, X, inputs, labels), frozenset(regions)
+
+
+def _plain(monkeypatch):
+    """check_robot's reference: every piece visited, labels and distances one point at a time."""
+    monkeypatch.setattr(vrobot, "world_pieces", lambda w: world_pieces(w, indexed=False))
+    monkeypatch.setattr(vrobot, "recompute_labels",
+                        lambda w, P: tuple(w.labels_at(p, tol=geometry_tolerance(w)) for p in P))
+    monkeypatch.setattr(geo, "boundary_distances",
+                        lambda shape, P: np.array([geo.boundary_distance(shape, p) for p in P], dtype=float))
+
+
+@settings(max_examples=120, deadline=None)
+@given(case=corner_plans())
+def test_the_batched_checks_agree_with_the_plain_ones_near_corners(case):
+    w, p, ap = case
+    fast = vrobot.check_robot(p, w, ap)
+    with pytest.MonkeyPatch.context() as mp:
+        _plain(mp)
+        slow = vrobot.check_robot(p, w, ap)
+    assert (fast.violation, fast.labels, fast.word, fast.events) == (slow.violation, slow.labels, slow.word, slow.events)
+
+
+def test_a_near_miss_of_a_corner_is_told_from_a_touch():
+    """A chord passing a triangle's corner 0.5 eps away is rejected, one passing 5 eps away is accepted: both ways."""
+    tri = {"name": "t", "polygon": [[4, 4], [6, 4], [4, 6]]}
+
+    def make(x0):
+        return world({"box": [[0, 10], [0, 10]]}, {"model": "single_integrator", "dt": 1.0, "x0": list(x0), "u_max": 2.0},
+                     obstacles=[tri], regions={"r": {"box": [[7, 8], [7, 8]]}})
+
+    w = make([8.0, 3.0])
+    eps = geometry_tolerance(w)
+    for gap, ok in ((0.5, False), (5.0, True)):
+        # to (6 + gap·eps, 3), then up along x = 6 + gap·eps: past the corner (6, 4) that far
+        inputs = [[-2.0 + gap * eps, 0.0], [0.0, 2.0]]
+        p = plan(w, simulate(w, inputs), inputs, [frozenset()] * 3)
+        fast = vrobot.check_robot(p, w, frozenset({"r"}))
+        with pytest.MonkeyPatch.context() as mp:
+            _plain(mp)
+            slow = vrobot.check_robot(p, w, frozenset({"r"}))
+        assert fast.violation == slow.violation
+        assert (fast.violation is None) == ok, fast.violation
+
+
+# ---------------------------------------------------------------------------- the contact rows
+
+
+def reference_contact_rows(cells, real, atoms=None, *, tol):
+    """The contact rows by one pass over every row per distinct vertex (the plain form of the same rule)."""
+    cells = tuple(cells)
+    out = [np.array(r, dtype=bool) for r in real]
+    dim = cells[0].dim
+    keep = None if atoms is None else frozenset(atoms)
+    labels = [c.labels if keep is None else c.labels & keep for c in cells]
+    A = np.vstack([c.A for c in cells])
+    b = np.concatenate([c.b for c in cells])
+    starts = np.concatenate([[0], np.cumsum([len(c.b) for c in cells])])
+    vertices = np.vstack([c.vertices for c in cells])
+    _, first = np.unique(np.round(vertices / max(tol, 1e-12)).astype(np.int64), axis=0, return_index=True)
+    probes = contact._sphere(contact.PROBES_3D) if dim == 3 else None
+    for q in vertices[np.sort(first)]:
+        slack = A @ q - b
+        holders = [i for i in range(len(cells)) if not np.any(slack[starts[i]:starts[i + 1]] > tol)]
+        active = [np.flatnonzero(np.abs(slack[starts[i]:starts[i + 1]]) <= tol) for i in holders]
+        if len({labels[i] for i in holders}) == 1:
+            dirs = probes if dim == 3 else contact._directions_2d(np.vstack([cells[i].A[k] for i, k in zip(holders, active)]))
+            covered = np.zeros(len(dirs), dtype=bool)
+            for i, k in zip(holders, active):
+                covered |= np.all(dirs @ cells[i].A[k].T <= 1e-12, axis=1) if len(k) else True
+            if covered.all():
+                continue
+        for i, k in zip(holders, active):
+            if len(k) and not out[i][k].any():
+                out[i][k] = True
+    return tuple(out)
+
+
+def _contact_both(world):
+    graph = abstract(world)
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    tol = P.ROW_MATCH_TOLERANCE * scale
+    base = [np.zeros(len(c.b), bool) for c in graph.cells]  # every row starts not real: every contact shows
+    return contact.contact_rows(graph.cells, base, None, tol=tol), reference_contact_rows(graph.cells, base, None, tol=tol)
+
+
+POLYTOPES = {
+    "workspace": {"box": [[0, 10], [0, 10], [0, 10]]},
+    "obstacles": [{"name": "tet", "vertices": [[2, 2, 2], [5, 2, 2], [2, 5, 2], [2, 2, 6]]},
+                  {"name": "box", "box": [[6, 8], [6, 8], [1, 9]]}],
+    "regions": {"goal": {"vertices": [[7, 1, 1], [9, 1, 1], [8, 3, 1], [8, 2, 4]]}},
+    "robot": {"model": "single_integrator", "dt": 0.5, "x0": [0.5, 0.5, 0.5], "u_max": 1.0},
+}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_contact_rows_agree_with_the_plain_pass_on_random_box_worlds(seed):
+    new, old = _contact_both(World.from_dict(boxes_3d(12, seed=seed, dt=0.5)))
+    assert all(np.array_equal(x, y) for x, y in zip(new, old))
+
+
+def test_contact_rows_agree_with_the_plain_pass_on_polytopes_and_2d_worlds():
+    worlds = [World.from_dict(POLYTOPES)] + [w for w in map(load_world, sorted(WORLDS.glob("*.json")))
+                                              if w.workspace.dim == 2][:4]
+    for w in worlds:
+        new, old = _contact_both(w)
+        assert sum(int(x.sum()) for x in old) > 0  # the comparison sees contact rows
+        assert all(np.array_equal(x, y) for x, y in zip(new, old))
+
+
+# ---------------------------------------------------------------------------- the 3D cut, pairs and dedupes
+
+
+def reference_cut(world, tol):
+    """The cut with every cell's bounds recomputed for every shape (the plain form of decompose3d.cut)."""
+    cells = [(decompose3d._poly(world.workspace), frozenset())]
+    shapes = [(decompose3d._poly(o.shape), None) for o in world.obstacles if not o.shape.empty]
+    shapes += [(decompose3d._poly(s), name) for name, s in world.regions.items() if not s.empty]
+    for Q, name in shapes:
+        lo = np.array([c.V.min(axis=0) for c, _ in cells])
+        hi = np.array([c.V.max(axis=0) for c, _ in cells])
+        touched = set(decompose3d._overlapping(lo, hi, Q.V.min(axis=0), Q.V.max(axis=0), tol).tolist())
+        out = []
+        for k, (C, labels) in enumerate(cells):
+            if k not in touched:
+                out.append((C, labels))
+                continue
+            pieces, inside = subtract(C, Q, tol)
+            out.extend((p, labels) for p in pieces)
+            if inside is not None and name is not None:
+                out.append((inside, labels | {name}))
+        cells = out
+    return cells
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_cut_equals_the_plain_cut_and_its_adjacency_is_symmetric(seed):
+    w = World.from_dict(boxes_3d(20, seed=seed, dt=0.5))
+    tol = RELATIVE_TOLERANCE * w.scale
+    new, old = decompose3d.cut(w, tol), reference_cut(w, tol)
+    assert len(new) == len(old)
+    for (P1, l1), (P2, l2) in zip(new, old):
+        assert l1 == l2 and np.array_equal(P1.A, P2.A) and np.array_equal(P1.b, P2.b) and np.array_equal(P1.V, P2.V)
+    cells, edges = decompose3d.merge(new, tol)
+    polys = [c for c, _ in cells]
+    for i, j, face, area in edges:  # each edge is found from either side, with the same area
+        got = adjacency.shared_facet(polys[j], polys[i], tol)
+        assert got is not None and abs(got[1] - area) <= 1e-9 * max(1.0, area)
+
+
+boxes = st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12), st.integers(1, 4), st.integers(1, 4)),
+                 min_size=0, max_size=30)
+
+
+@settings(max_examples=150, deadline=None)
+@given(boxes, st.sampled_from([0.0, 1e-9, 0.5]))
+def test_box_pairs_by_the_sweep_equal_every_pair(bs, tol):
+    los = np.array([[x, y] for x, y, _, _ in bs], float).reshape(-1, 2) / 2
+    his = los + np.array([[dx, dy] for _, _, dx, dy in bs], float).reshape(-1, 2) / 2
+    I, J = adjacency.candidate_pairs(los, his, tol)
+    want = [(i, j) for i in range(len(bs)) for j in range(i + 1, len(bs))
+            if np.all(his[j] >= los[i] - tol) and np.all(los[j] <= his[i] + tol)]
+    assert list(zip(I.tolist(), J.tolist())) == want
+
+
+def _loop_dedupe(V, tol):
+    keep = []
+    for i, v in enumerate(V):
+        if not keep or np.min(np.max(np.abs(V[keep] - v), axis=1)) > tol:
+            keep.append(i)
+    return V[keep]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=40),
+       st.sampled_from([0.0, 1.0, 2.0]))
+def test_dedupe_points_keeps_the_loops_points(pts, tol):
+    V = np.array(pts, float) / 2
+    assert np.array_equal(dedupe_points(V, tol), _loop_dedupe(V, tol))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.6, 0.8)]), st.integers(0, 3),
+                          st.booleans()), min_size=1, max_size=12))
+def test_transition_dedupe_keeps_the_loops_rows(rows):
+    A = np.array([a for a, _, _ in rows], float)
+    b = np.array([k for _, k, _ in rows], float)
+    real = np.array([r for _, _, r in rows], bool)
+    keep, reals = [], real.copy()
+    for k in range(len(b)):
+        same = [q for q in keep if np.abs(A[k] - A[q]).max() <= 1e-8 and abs(b[k] - b[q]) <= 1e-8 * (1 + abs(b[q]))]
+        if same:
+            reals[same[0]] |= reals[k]
+        else:
+            keep.append(k)
+    got = transitions._dedupe(A, b, real, 1e-8)
+    assert np.array_equal(got[0], A[keep]) and np.array_equal(got[1], b[keep]) and np.array_equal(got[2], reals[keep])
