@@ -84,6 +84,8 @@ class _Facets:
             d = _line_direction(n)
             origin = n * beta
             return np.array([origin + lo * d, origin + hi * d]), float(hi - lo)
+        if _narrow(fp, fq, tol / 2):
+            return None
         piece = clip_convex(fp, fq)
         if len(piece) < 3:
             return None
@@ -100,6 +102,25 @@ class _Facets:
         for row, (u, v) in enumerate(piece):
             pts[row, i], pts[row, j], pts[row, k] = u, v, (beta - ni * u - nj * v) / nk
         return pts, 0.5 * area2 / abs(nk)
+
+
+def _narrow(fp: list, fq: list, width: float) -> bool:
+    """Whether the two polygons' bounding boxes overlap by at most ``width`` on an axis (neither empty).
+
+    Their intersection then lies in a strip that wide: its area is at most
+    width × its extent along the strip and its perimeter at least twice that
+    extent, so 2·area/perimeter <= width, and with width = tol/2 the width
+    test of :meth:`_Facets.intersect` rejects it (by a factor 2 over rounding);
+    the pairs of cells that meet along an edge end here without clipping.
+    """
+    if not fp or not fq:
+        return False
+    for k in (0, 1):
+        lo = max(min(p[k] for p in fp), min(p[k] for p in fq))
+        hi = min(max(p[k] for p in fp), max(p[k] for p in fq))
+        if hi - lo <= width:
+            return True
+    return False
 
 
 def _line_direction(n: np.ndarray) -> np.ndarray:

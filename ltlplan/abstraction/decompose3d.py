@@ -97,14 +97,10 @@ def _union_if_convex(P: Polytope, Q: Polytope, r: int, s: int, tol: float) -> Po
     Ap, bp, Aq, bq = P.A[keep_p], P.b[keep_p], Q.A[keep_q], Q.b[keep_q]
     if np.any(Q.V @ Ap.T > bp + tol) or np.any(P.V @ Aq.T > bq + tol):
         return None
-    A, b = np.vstack([Ap, Aq]), np.r_[bp, bq]
-    dup = [
-        k for k in range(len(Ap), len(A))
-        if np.any((np.max(np.abs(Ap - A[k]), axis=1) <= 1e-9) & (np.abs(bp - b[k]) <= tol))
-    ]
-    keep = np.ones(len(A), dtype=bool)
-    keep[dup] = False
-    A, b = A[keep], b[keep]
+    # Q's rows that repeat one of P's (the same normal within 1e-9, the same bound within tol) are dropped
+    dup = np.any((np.max(np.abs(Ap[None, :, :] - Aq[:, None, :]), axis=2) <= 1e-9)
+                 & (np.abs(bp[None, :] - bq[:, None]) <= tol), axis=1)
+    A, b = np.vstack([Ap, Aq[~dup]]), np.r_[bp, bq[~dup]]
     V = dedupe_points(np.vstack([P.V, Q.V]), tol)
     inc = active(A, b, V, tol)
     V = V[inc.sum(axis=1) >= V.shape[1]]
