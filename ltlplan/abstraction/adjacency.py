@@ -52,6 +52,7 @@ class _Facets:
         self.polys = polys
         self.tol = tol
         self._prepared_facets: dict[tuple[int, int], object] = {}
+        self._boxes: dict[tuple[int, int], object] = {}
 
     def _points(self, c: int, r: int) -> np.ndarray:
         P = self.polys[c]
@@ -72,6 +73,17 @@ class _Facets:
             self._prepared_facets[key] = got
         return got
 
+    def _box(self, c: int, r: int) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """The bounding box ``((u_lo, v_lo), (u_hi, v_hi))`` of a 3D facet's projected polygon (None: no polygon)."""
+        key = (c, r)
+        got = self._boxes.get(key, False)
+        if got is False:
+            ring = self._prepared(c, r)
+            got = None if not ring else ((min(p[0] for p in ring), min(p[1] for p in ring)),
+                                         (max(p[0] for p in ring), max(p[1] for p in ring)))
+            self._boxes[key] = got
+        return got
+
     def intersect(self, p: int, r: int, q: int, s: int) -> tuple[np.ndarray, float] | None:
         """The intersection of facet r of polytope p with facet s of polytope q (same plane), if wide enough."""
         P = self.polys[p]
@@ -84,7 +96,7 @@ class _Facets:
             d = _line_direction(n)
             origin = n * beta
             return np.array([origin + lo * d, origin + hi * d]), float(hi - lo)
-        if _narrow(fp, fq, tol / 2):
+        if _narrow(self._box(p, r), self._box(q, s), tol / 2):
             return None
         piece = clip_convex(fp, fq)
         if len(piece) < 3:
@@ -104,8 +116,8 @@ class _Facets:
         return pts, 0.5 * area2 / abs(nk)
 
 
-def _narrow(fp: list, fq: list, width: float) -> bool:
-    """Whether the two polygons' bounding boxes overlap by at most ``width`` on an axis (neither empty).
+def _narrow(bp, bq, width: float) -> bool:
+    """Whether two polygons' bounding boxes ``(lo, hi)`` overlap by at most ``width`` on an axis (neither None).
 
     Their intersection then lies in a strip that wide: its area is at most
     width × its extent along the strip and its perimeter at least twice that
@@ -113,14 +125,9 @@ def _narrow(fp: list, fq: list, width: float) -> bool:
     test of :meth:`_Facets.intersect` rejects it (by a factor 2 over rounding);
     the pairs of cells that meet along an edge end here without clipping.
     """
-    if not fp or not fq:
+    if bp is None or bq is None:
         return False
-    for k in (0, 1):
-        lo = max(min(p[k] for p in fp), min(p[k] for p in fq))
-        hi = min(max(p[k] for p in fp), max(p[k] for p in fq))
-        if hi - lo <= width:
-            return True
-    return False
+    return any(min(bp[1][k], bq[1][k]) - max(bp[0][k], bq[0][k]) <= width for k in (0, 1))
 
 
 def _line_direction(n: np.ndarray) -> np.ndarray:
