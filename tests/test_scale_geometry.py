@@ -269,16 +269,16 @@ def test_dedupe_points_keeps_the_loops_points(pts, tol):
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.6, 0.8)]), st.integers(0, 3),
-                          st.booleans()), min_size=1, max_size=12))
+                          st.integers(0, 2)), min_size=1, max_size=12))
 def test_transition_dedupe_keeps_the_loops_rows(rows):
     A = np.array([a for a, _, _ in rows], float)
     b = np.array([k for _, k, _ in rows], float)
-    real = np.array([r for _, _, r in rows], bool)
+    real = np.array([r for _, _, r in rows], np.int8)  # the row codes: a kept row takes the largest of its copies'
     keep, reals = [], real.copy()
     for k in range(len(b)):
         same = [q for q in keep if np.abs(A[k] - A[q]).max() <= 1e-8 and abs(b[k] - b[q]) <= 1e-8 * (1 + abs(b[q]))]
         if same:
-            reals[same[0]] |= reals[k]
+            reals[same[0]] = max(reals[same[0]], reals[k])
         else:
             keep.append(k)
     got = transitions._dedupe(A, b, real, 1e-8)
