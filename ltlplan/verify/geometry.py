@@ -220,11 +220,9 @@ def boundary_distance(shape: Shape, p) -> float:
 def boundary_distances(shape: Shape, P) -> np.ndarray:
     """:func:`boundary_distance` of each row of P (points, (k, w)): in 2D one vectorized shapely call, the same distances."""
     P = np.atleast_2d(np.asarray(P, dtype=float))
-    if shape.empty:
-        return np.full(len(P), np.inf)
-    if P.shape[1] == 2:
-        return np.asarray(shapely.distance(shape.geometry.boundary, shapely.points(P)), dtype=float).reshape(len(P))
-    return np.array([boundary_distance(shape, p) for p in P], dtype=float)
+    if shape.empty or P.shape[1] != 2:
+        return np.array([boundary_distance(shape, p) for p in P], dtype=float).reshape(len(P))
+    return np.asarray(shapely.distance(shape.geometry.boundary, shapely.points(P)), dtype=float).reshape(len(P))
 
 
 def _distance_outside_3d(A: np.ndarray, b: np.ndarray, V: np.ndarray, p: np.ndarray) -> float:
