@@ -314,12 +314,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.figure:
         write_figure(result["rows"], args.figure)
     if args.doc:
-        from benchmarks.report import update_document
+        from benchmarks.tables import place_blocks  # not benchmarks.report, which imports this module
 
         with open(args.doc, encoding="utf-8") as fh:
             doc = fh.read()
         with open(args.doc, "w", encoding="utf-8") as fh:
-            fh.write(update_document(doc, {"scale": text}))
+            fh.write(place_blocks(doc, {"scale": text}, {"scale": "Scale"}))
     print(text)
     return 0
 
