@@ -14,10 +14,10 @@ by column by what they mean:
 
 Rows and columns of the new candidate that the old one lacks start basic
 (rows: their slack) and at their lower bound (columns).  HiGHS takes the
-basis only when its count of basic variables equals the number of rows (the
-carried statuses rarely leave it otherwise when the candidates share their
-first half) and repairs a singular one, so the start is a guess that changes
-the simplex's path, never a verdict: each LP is solved to its own
+basis only when its count of basic variables equals the number of rows (it
+does for a candidate grown by samples of its last visit, the closure carried
+by position) and repairs a singular one, so the start is a guess that
+changes the simplex's path, never a verdict: each LP is solved to its own
 feasibility as before.  Only the condensed form is seeded (its models run
 without presolve; the sparse form's presolve would discard the basis).
 """
