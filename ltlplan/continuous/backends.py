@@ -39,8 +39,6 @@ clock = time.perf_counter
 DUAL_SIMPLEX, PRIMAL_SIMPLEX = 1, 4
 #: HiGHS ``random_seed`` of a cold retry after a cold first run (the default seed is 0).
 RETRY_SEED = 1
-#: A basis's statuses of a basic variable and of one at its lower bound (:meth:`HighsSession.start_from`).
-BASIC, AT_LOWER = highspy.HighsBasisStatus.kBasic, highspy.HighsBasisStatus.kLower
 
 
 def time_left(deadline: float | None) -> float:
@@ -150,27 +148,6 @@ class HighsSession:
         if status not in decided:
             status = self._interior_point_run(deadline, retries)
         return self._outcome(status, want_ray, time.perf_counter() - t0, retries)
-
-    def basis(self):
-        """The basis the last run ended on (HiGHS's ``HighsBasis``), or None before any run or when it is not valid."""
-        if not self._has_basis:
-            return None
-        basis = self.h.getBasis()
-        return basis if basis.valid else None
-
-    def start_from(self, row_status, col_status) -> bool:
-        """Start the next run from this basis (a HiGHS status per row and column); whether HiGHS took it.
-
-        A basis taken counts as an earlier run's (the first fallback of an
-        undecided run is then a cold restart).  HiGHS refuses a basis whose
-        count of basic variables is not the number of rows, and repairs a
-        singular one, so any consistent guess is a safe start.
-        """
-        basis = self._hs.HighsBasis()
-        basis.row_status, basis.col_status = list(row_status), list(col_status)
-        basis.valid = True
-        self._has_basis = self.h.setBasis(basis) == self._hs.HighsStatus.kOk
-        return self._has_basis
 
     def _send(self, bounds, cost) -> None:
         """Pass the row and column bounds (clipped to HiGHS's infinity) and the cost, when it changed."""

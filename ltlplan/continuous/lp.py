@@ -14,12 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlplan.continuous.backends import AT_LOWER, BASIC, FEASIBLE, UNDECIDED, HighsSession, Outcome, time_left
+from ltlplan.continuous.backends import FEASIBLE, UNDECIDED, HighsSession, Outcome, time_left
 from ltlplan.continuous.candidate import ARC, BOUND, CELL, CLOSE, DYN, SEG, UCOL, XCOL, CandidateLp, validate_candidate
 from ltlplan.continuous.formulations import assemble
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.continuous.session import LpSession
-from ltlplan.continuous.warm import carried_basis
 from ltlplan.errors import TimeLimitReached
 
 #: Fallbacks after which an "infeasible" verdict on a free-start subsystem is still
@@ -99,19 +98,15 @@ class CandidateSolver:
 
     Mutable by design: it keeps the candidate's matrices (one per window
     start in the condensed form), their HiGHS sessions and the verdicts found.
-    ``previous``: the solver of the candidate solved before this one, whose
-    basis starts this one's condensed model (:mod:`~ltlplan.continuous.warm`;
-    dropped once used).
     """
 
-    def __init__(self, session: LpSession, cells, loop=None, *, previous: "CandidateSolver | None" = None) -> None:
+    def __init__(self, session: LpSession, cells, loop=None) -> None:
         self.session = session
         self.problem = session.problem
         self.cells, self.loop = validate_candidate(self.problem, cells, loop)
         self._lps: dict[int | None, CandidateLp] = {}
         self._backends: dict[int | None, HighsSession] = {}
         self._memo: dict[System, bool] = {}
-        self._previous = previous
         self.lp = self.lp_for(0)
 
     @classmethod
@@ -125,9 +120,7 @@ class CandidateSolver:
         last = session.last_candidate
         if last is not None and (last.cells, last.loop) == key:
             return last
-        if last is not None:
-            last._previous = None  # one basis back is all a candidate starts from
-        solver = cls(session, cells, loop, previous=last)
+        solver = cls(session, cells, loop)
         session.last_candidate = solver
         return solver
 
@@ -145,22 +138,10 @@ class CandidateSolver:
         return self._lps[start]
 
     def backend(self, lp: CandidateLp) -> HighsSession:
-        """The HiGHS session of the matrix ``lp`` (made on first use; the first condensed one warm, when it can be)."""
+        """The HiGHS session of the matrix ``lp`` (made on first use)."""
         if lp.start not in self._backends:
-            backend = self._backends[lp.start] = HighsSession(lp.matrix, presolve=lp.start is None)
-            if lp.start == 0:
-                self._start_warm(lp, backend)
+            self._backends[lp.start] = HighsSession(lp.matrix, presolve=lp.start is None)
         return self._backends[lp.start]
-
-    def _start_warm(self, lp: CandidateLp, backend: HighsSession) -> None:
-        """Start ``backend`` from the basis of the previous candidate's condensed model, when it has one."""
-        previous, self._previous = self._previous, None
-        if previous is None or previous.problem is not self.problem or 0 not in previous._backends:
-            return
-        basis = previous._backends[0].basis()
-        carried = None if basis is None else carried_basis(previous._lps[0], basis, lp, BASIC, AT_LOWER)
-        if carried is not None:
-            backend.start_from(*carried)
 
     def solve(self, system: System, *, purpose: str, cost=None, want_ray: bool = False) -> tuple[Outcome, CandidateLp]:
         """Solve ``system`` (with cost ``cost``) and record it under ``purpose``; also returns the matrix used.
