@@ -38,10 +38,9 @@ import os
 import time
 from dataclasses import replace
 
-import numpy as np
 
 from ltlplan import verify
-from ltlplan.options import StoppedIn
+from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner import search
 from ltlplan.planner.budget import Budget
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Plan, TeamPlan
@@ -49,8 +48,11 @@ from ltlplan.plans.inputs import as_mission, as_world
 from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
 from ltlplan.planner.team_joint import plan_joint
-from ltlplan.verify import TOLERANCE, verify_team_plan
-from ltlplan.verify.motion import hold_gap as _hold_gap
+from ltlplan.planner.team_assign import strengthen
+from ltlplan.planner.team_joint import Tally
+from ltlplan.planner.team_repair import repair
+from ltlplan.planner.team_runs import continued, continued_index, delayed, hold_input, settled
+from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import And, Atom, Constant, Formula
 from ltlplan.spec.headers import resolve_semantics
@@ -64,6 +66,12 @@ MAX_TEAM_HORIZON = 20_000
 MAX_DELAY = 12
 #: The most violations kept in a team run's stats.
 MAX_MESSAGES = 5
+#: The share of the time left that the delays and the repair may take before the joint search.
+REPAIR_SHARE = 0.7
+#: The share of the time left that a strengthened "some robot" mission may take before the joint search.
+ASSIGNMENT_SHARE = 0.6
+#: How a violation list says that the deadline stopped the scheduling.
+TIME_LIMIT = "the time limit ran out"
 #: The stats counters a team run sums over its robots' runs.
 _SUMMED = ("iterations", "sat_calls", "lp_calls", "clauses_learned", "time_abstraction_s", "time_automaton_s",
            "time_sat_s", "time_lp_s")
@@ -116,90 +124,204 @@ def own_part(conjs, name: str, world) -> Formula:
 
 
 def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: int = MAX_DELAY, **options) -> TeamPlan:
-    """Plan a team mission that splits into per-robot parts (module docstring); ``options`` are ``plan``'s.
+    """Plan a team mission (module docstring); ``options`` are ``plan``'s.
 
     ``max_delay``: the most steps a robot may start late to keep clear of the robots before it (:func:`schedule`).
     """
     started = time.perf_counter()
     formula = parse(spec) if isinstance(spec, str) else spec
     check_atoms(formula, world)
-    fp = fingerprint(world)
     semantics = options.get("semantics", "ltl")
     free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
-    text = str(formula)
     budget = Budget.of(timeout, started=started)
     joint_options = {k: v for k, v in options.items() if k not in ("semantics", "free_end")}
     parts, why = split(formula, world)
-    if parts is None:  # the mission couples the robots: only the joint search decides it
-        return plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
-                          **joint_options)
+    if parts is not None:
+        return _plan_parts(world, formula, parts, budget=budget, started=started, max_delay=max_delay,
+                           options=options, strengthened=False)
+    strong = strengthen(formula, world)
+    strong_parts = split(strong, world)[0] if strong is not None else None
+    if strong_parts is not None:  # a "some robot" mission: a robot named for each station, verified on the original
+        found = _plan_parts(world, formula, strong_parts, budget=Budget(budget.share(ASSIGNMENT_SHARE)),
+                            started=started, max_delay=max_delay, options=options, strengthened=True)
+        if found.status == SAT:
+            return replace(found, stats=replace(found.stats, team_stage=f"assignment+{found.stats.team_stage}"))
+    # the mission couples the robots: only the joint search decides it
+    return plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
+                      **joint_options)
+
+
+def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, budget: Budget, started: float,
+                max_delay: int, options: dict, strengthened: bool) -> TeamPlan:
+    """Each robot's part planned alone, then delays and repair (:func:`prioritize`), then the joint search.
+
+    ``strengthened``: ``parts`` split a mission stronger than ``formula`` (:func:`~ltlplan.planner.team_assign.strengthen`):
+    no ``unsat`` from it (an ``unknown`` instead), no joint search here (the caller runs it on ``formula``), and
+    the team plan is verified against ``formula`` itself.
+    """
+    fp = fingerprint(world)
+    semantics = options.get("semantics", "ltl")
+    free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
+    samples_only = bool(options.get("samples_only", False))
+    text = str(formula)
     plans: dict[str, Plan] = {}
     for name, conjs in parts.items():
         part = own_part(conjs, name, world)
         result = search.plan(world.view(name), part, timeout=budget.sub_timeout(), **options)
         plans[name] = result
-        if result.status == UNSAT:
+        if result.status == UNSAT and not strengthened:
             reason = f"the part of robot {name!r} alone ({part}) is unsat: {result.stats.unsat_reason or 'proven'}"
             return _answer(UNSAT, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp,
                            unsat_reason=reason, lemmas=result.stats.unsat_lemmas)
-        if result.status == UNKNOWN:
-            message = f"the part of robot {name!r} alone ({part}): unknown (stopped in {result.stats.stopped_in})"
+        if result.status != SAT:
+            message = (f"the part of robot {name!r} alone ({part}): {result.status} "
+                       f"(stopped in {result.stats.stopped_in or 'a proof of the stronger mission'})")
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
-                           world_fp=fp,
-                           stopped_in=result.stats.stopped_in, messages=(message,))
+                           world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
     checked = time.perf_counter()
-    team, failures = schedule(plans, parts, world, spec=text, semantics=semantics, free_end=free_end,
-                              samples_only=bool(options.get("samples_only", False)), max_delay=max_delay)
+    tally = Tally()
+    joint_after = not strengthened
+    team, failures, repaired = prioritize(
+        plans, parts, world, spec=text, semantics=semantics, free_end=free_end, samples_only=samples_only,
+        max_delay=max_delay, deadline=budget.share(REPAIR_SHARE) if joint_after else budget.deadline, tally=tally,
+        explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)))
+    if team is not None and strengthened:
+        verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
+                                   samples_only=samples_only)
+        if not verdict.ok:
+            failures.append(f"the plan of the stronger mission fails the mission posed: {verdict.violation}")
+            team = None
     verify_s = time.perf_counter() - checked
-    if team is None and any(f.startswith("separation") for f in failures):  # the joint search may keep them apart
+    if team is None and joint_after and any(f.startswith("separation") for f in failures):
         joint = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
-                           **joint_options)
+                           **{k: v for k, v in options.items() if k not in ("semantics", "free_end")})
         if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
         where = StoppedIn.SEPARATION if any(f.startswith("separation") for f in failures) else (
-            StoppedIn.TEAM_HORIZON if any("beyond the limit" in f for f in failures) else StoppedIn.UNPROVEN)
+            StoppedIn.TEAM_HORIZON if any("beyond the limit" in f for f in failures) else
+            StoppedIn.VERIFICATION if any(f.startswith(TIME_LIMIT) for f in failures) else StoppedIn.UNPROVEN)
         return _answer(UNKNOWN, text, max(p.horizon for p in plans.values()), plans, started, semantics=semantics,
                        free_end=free_end, world_fp=fp, stopped_in=where, messages=failures[-MAX_MESSAGES:],
-                       verify_s=verify_s)
-    stats = _stats(plans, started, free_end=free_end, verify_s=verify_s,
-                   verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]))
-    return replace(team, stats=stats, world_fingerprint=fp)
+                       verify_s=verify_s, tally=tally)
+    stats = _stats(plans, started, free_end=free_end, verify_s=verify_s, tally=tally,
+                   verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
+                   team_stage="repair" if repaired else "delays")
+    return replace(team, spec=text, stats=stats, world_fingerprint=fp)
+
+
+def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str,
+               free_end: bool, samples_only: bool, max_delay: int, deadline: float, tally: Tally,
+               explain_method: str = DEFAULT_EXPLAIN.value) -> tuple[TeamPlan | None, list[str], tuple[str, ...]]:
+    """The robots' plans kept apart by priorities: a verified team plan, the violations met, the robots repaired.
+
+    Robot by robot in the world's order: the fewest start delays that keep it clear of the robots before it
+    (:func:`schedule`'s rule); when none does, :func:`~ltlplan.planner.team_repair.repair` plans it again
+    against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
+    robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
+    others yield to it).  Every stage stops at ``deadline``.
+    """
+    can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
+    failures: list[str] = []
+    graphs: dict = {}
+    order = list(plans)
+    for _ in range(2):
+        team, repaired, stuck = _pass(order, plans, parts, world, failures, graphs, can_repair=can_repair,
+                                      spec=spec, semantics=semantics, free_end=free_end, samples_only=samples_only,
+                                      max_delay=max_delay, deadline=deadline, tally=tally,
+                                      explain_method=explain_method)
+        if team is not None:
+            return replace(team, robots={n: team.robots[n] for n in world.robots}), failures, repaired
+        if not can_repair or stuck is None or stuck == order[0]:
+            break
+        order = [stuck] + [n for n in order if n != stuck]
+    return None, failures, ()
+
+
+def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_repair: bool, spec: str,
+          semantics: str, free_end: bool, samples_only: bool, max_delay: int, deadline: float, tally: Tally,
+          explain_method: str) -> tuple[TeamPlan | None, tuple[str, ...], str | None]:
+    """One prioritized pass in ``order``: the team plan, the robots repaired, and the robot that failed (if any).
+
+    The failed robot is None when the deadline stopped the pass.
+    """
+    chosen: dict[str, Plan] = {}
+    repaired: list[str] = []
+    team = None
+    for k, name in enumerate(order):
+        sub = _sub_world(world, order[: k + 1])
+        check = conjunction([c for n in order[: k + 1] for c in parts[n]])
+        question = dict(spec=spec, semantics=semantics, free_end=free_end, samples_only=samples_only)
+        team, trial = delays(chosen, name, plans[name], sub, check, max_delay=max_delay if k else 0,
+                             deadline=deadline, failures=failures, **question)
+        if team is not None:
+            chosen[name] = trial
+            continue
+        if can_repair and k and time.perf_counter() < deadline:
+            team = repair(sub, name, conjunction(parts[name]), {n: settled(p) for n, p in chosen.items()},
+                          start=plans[name].horizon, check=check, spec=spec, samples_only=samples_only,
+                          explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs)
+            if team is not None:
+                repaired.append(name)
+                chosen = dict(team.robots)
+                continue
+            failures.append(f"separation: robot {name!r} could not be planned again around "
+                            f"{', '.join(map(repr, chosen))}")
+        return None, tuple(repaired), name if time.perf_counter() < deadline else None
+    return team, tuple(repaired), None
+
+
+def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula, *, spec: str, semantics: str,
+           free_end: bool, samples_only: bool, max_delay: int, deadline: float,
+           failures: list[str]) -> tuple[TeamPlan | None, Plan | None]:
+    """Robot ``name``'s ``plan`` started 0..``max_delay`` steps late beside the ``chosen`` plans: the first that passes.
+
+    Each try is the team of ``chosen`` and the delayed plan on one horizon (:func:`combine`) judged by
+    :func:`verify_team_plan` against ``check`` in ``world`` (only when the robot can hold x0 is it delayed).
+    Returns the verified team plan and the delayed plan, or (None, None); the violations go to ``failures``.
+    """
+    robot = world.robots[name]
+    tries = range(max_delay + 1) if max_delay and hold_input(robot, robot.x0) is not None else range(1)
+    for delay in tries:
+        if time.perf_counter() > deadline:
+            failures.append(f"{TIME_LIMIT} scheduling robot {name!r}")
+            return None, None
+        trial = delayed(plan, robot, delay)
+        team, why = combine({**chosen, name: trial}, world, spec=spec, semantics=semantics, free_end=free_end)
+        if team is None:
+            failures.append(why)
+            continue
+        verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
+                                   samples_only=samples_only)
+        if verdict.ok:
+            return team, trial
+        failures.append(verdict.violation)
+    return None, None
 
 
 def schedule(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str = "ltl",
-             free_end: bool = False, samples_only: bool = False, max_delay: int = MAX_DELAY) -> tuple[TeamPlan | None, list[str]]:
+             free_end: bool = False, samples_only: bool = False, max_delay: int = MAX_DELAY,
+             deadline: float = math.inf) -> tuple[TeamPlan | None, list[str]]:
     """The robots' plans on one horizon, each robot in turn started up to ``max_delay`` steps late, verified.
 
     Priorities by time shifts: robot k (in the world's order) waits at x0 for the fewest steps δ_k (only when it can
     hold x0) that make the team of robots 1..k pass :func:`verify_team_plan` on their conjuncts; the others keep their
-    delays.  Returns the verified team plan (None if no delay worked) and the violations met on the way.
+    delays (:func:`delays`).  Returns the verified team plan (None if no delay worked, or at ``deadline``) and the
+    violations met on the way.
     """
     names = list(plans)
     chosen: dict[str, Plan] = {}
     failures: list[str] = []
     team = None
     for k, name in enumerate(names):
-        robot = world.robots[name]
-        delays = range(max_delay + 1) if k and hold_input(robot, robot.x0) is not None else range(1)
-        sub = _sub_world(world, names[: k + 1])
-        formula = conjunction([c for n in names[: k + 1] for c in parts[n]])
-        for delay in delays:
-            trial = {**chosen, name: _delayed(plans[name], robot, delay)}
-            team, why = combine(trial, sub, spec=spec, semantics=semantics, free_end=free_end)
-            if team is None:
-                failures.append(why)
-                continue
-            verdict = verify_team_plan(team, sub, formula, free_end=free_end, semantics=semantics,
-                                       samples_only=samples_only)
-            if verdict.ok:
-                chosen = trial
-                break
-            failures.append(verdict.violation)
-            team = None
+        check = conjunction([c for n in names[: k + 1] for c in parts[n]])
+        team, trial = delays(chosen, name, plans[name], _sub_world(world, names[: k + 1]), check, spec=spec,
+                             semantics=semantics, free_end=free_end, samples_only=samples_only,
+                             max_delay=max_delay if k else 0, deadline=deadline, failures=failures)
         if team is None:
             return None, failures
+        chosen[name] = trial
     return replace(team, spec=spec), failures
 
 
@@ -210,31 +332,6 @@ def _sub_world(world, names):
     return World(dim=world.dim, workspace=world.workspace, obstacles=world.obstacles, regions=world.regions,
                  source=world.source, description=world.description, robots={n: world.robots[n] for n in names},
                  separation=world.separation)
-
-
-def hold_input(robot, x) -> np.ndarray | None:
-    """An input that holds the state x (``x = A x + B u``, ``|u|_∞ <= u_max``), exact when one is; None if none.
-
-    The least-squares input first (0 for a robot at rest), else the verifier's LP (:func:`~ltlplan.verify.motion.hold_gap`).
-    """
-    A, B, x = np.asarray(robot.A, float), np.asarray(robot.B, float), np.asarray(x, float)
-    u = np.linalg.lstsq(B, x - A @ x, rcond=None)[0] if B.shape[1] else np.zeros(0)
-    if np.all(np.abs(A @ x + B @ u - x) <= 1e-12 * (1 + np.abs(x))) and np.all(np.abs(u) <= robot.u_max):
-        return u
-    gap, u = _hold_gap(A, B, x, robot.u_max, TOLERANCE)
-    return u if gap <= 0 else None
-
-
-def _delayed(p: Plan, robot, delay: int) -> Plan:
-    """``p`` started ``delay`` steps late: the robot holds x0 (with :func:`hold_input`) for ``delay`` steps."""
-    u = hold_input(robot, robot.x0) if delay else None
-    if u is None:
-        return p
-    X, U = np.asarray(p.states, float), np.asarray(p.inputs, float).reshape(p.horizon, -1)
-    return replace(p, horizon=p.horizon + delay, loop=None if p.loop is None else p.loop + delay,
-                   states=np.vstack([np.tile(X[0], (delay, 1)), X]), inputs=np.vstack([np.tile(u, (delay, 1)), U]),
-                   cells=(p.cells[0],) * delay + tuple(p.cells), labels=(p.labels[0],) * delay + tuple(p.labels),
-                   file_times=None)
 
 
 def combine(plans: dict[str, Plan], world, *, spec: str, semantics: str,
@@ -259,11 +356,11 @@ def combine(plans: dict[str, Plan], world, *, spec: str, semantics: str,
     parts = {}
     for name, p in plans.items():
         robot = world.robots[name]
-        X, U = _continued(p, robot, K)
+        X, U = continued(p, robot, K)
         if X is None:
             return None, f"robot {name!r}'s run ends at step {p.horizon} in a state it cannot hold, and the team's runs {K} steps"
         labels = tuple(world.labels_at(x[list(robot.position)]) for x in X)
-        cells = tuple(_continued_index(p, t) for t in range(K + 1))
+        cells = tuple(continued_index(p, t) for t in range(K + 1))
         parts[name] = replace(p, spec=spec, horizon=K, loop=L, states=X, inputs=U,
                               cells=tuple(p.cells[c] for c in cells), labels=labels, end=end,
                               file_times=None, world_fingerprint=None,
@@ -271,32 +368,15 @@ def combine(plans: dict[str, Plan], world, *, spec: str, semantics: str,
     return TeamPlan(status=SAT, spec=spec, horizon=K, robots=parts, loop=L, semantics=semantics, end=end), None
 
 
-def _continued_index(p: Plan, t: int) -> int:
-    """The sample of ``p`` that its run is at on step t (the loop repeats; a run without one stays at K)."""
-    if t <= p.horizon:
-        return t
-    if p.loop is None:
-        return p.horizon
-    return p.loop + (t - p.loop) % (p.horizon - p.loop)
-
-
-def _continued(p: Plan, robot, K: int) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """States (K+1, n) and inputs (K, m) of ``p``'s run continued to step K (None when its end cannot be held)."""
-    X, U = np.asarray(p.states, float), np.asarray(p.inputs, float).reshape(p.horizon, -1)
-    if K == p.horizon:
-        return X, U
-    if p.loop is not None:
-        idx = [_continued_index(p, t) for t in range(K + 1)]
-        return X[idx], U[[i if i < p.horizon else p.loop for i in idx[:-1]]]
-    u = hold_input(robot, X[-1])
-    if u is None:
-        return None, None
-    extra = K - p.horizon
-    return np.vstack([X, np.tile(X[-1], (extra, 1))]), np.vstack([U, np.tile(u, (extra, 1))])
-
-
-def _stats(plans: dict[str, Plan], started: float, *, free_end: bool, verify_s: float = 0.0, **fields) -> PlanStats:
+def _stats(plans: dict[str, Plan], started: float, *, free_end: bool, verify_s: float = 0.0,
+           tally: Tally | None = None, **fields) -> PlanStats:
+    """The team run's stats: its robots' own runs' counters summed, the repair's added (``tally``), and ``fields``."""
     summed = {k: sum(getattr(p.stats, k) for p in plans.values()) for k in _SUMMED}
+    if tally is not None:
+        summed["iterations"] += tally.iterations
+        summed["sat_calls"] += tally.sat_calls
+        summed["lp_calls"] += tally.lp_calls
+        summed["clauses_learned"] += tally.lemmas + tally.blocked
     mode = next((p.stats.mode for p in plans.values()), None)
     return PlanStats(mode=mode, end="free" if free_end else STAY, time_verify_s=verify_s,
                      time_total_s=time.perf_counter() - started, **summed, **fields)
@@ -304,9 +384,9 @@ def _stats(plans: dict[str, Plan], started: float, *, free_end: bool, verify_s: 
 
 def _answer(status, text: str, horizon: int, plans: dict[str, Plan], started: float, *, semantics: str, free_end: bool,
             stopped_in: str | None = None, unsat_reason: str | None = None, lemmas=(), messages=(),
-            verify_s: float = 0.0, world_fp: str | None = None) -> TeamPlan:
+            verify_s: float = 0.0, world_fp: str | None = None, tally: Tally | None = None) -> TeamPlan:
     """An unsat or unknown team plan: the status, the reason, each robot's own run so far (stats and dynamics)."""
-    stats = _stats(plans, started, free_end=free_end, verify_s=verify_s, stopped_in=stopped_in,
+    stats = _stats(plans, started, free_end=free_end, verify_s=verify_s, stopped_in=stopped_in, tally=tally,
                    unsat_reason=unsat_reason, unsat_lemmas=tuple(lemmas), verification_messages=tuple(messages))
     parts = {name: Plan(status=p.status, spec=p.spec, horizon=p.horizon, dynamics=p.dynamics, stats=p.stats,
                         semantics=p.semantics, end=p.end) for name, p in plans.items()}

@@ -178,13 +178,17 @@ def control_rows(robot, columns: dict, t: int) -> list[dict[int, np.ndarray]]:
     return [start, middle, end]
 
 
-def coupled_lp(robots: dict[str, RobotSetup], cand: TeamCandidate, d: float, dim: int, upto: int | None = None):
+def coupled_lp(robots: dict[str, RobotSetup], cand: TeamCandidate, d: float, dim: int, upto: int | None = None,
+               pinned: dict | None = None):
     """One LP over all robots with the separation rows of ``cand``'s sides: each robot's (X, U), or None if infeasible.
 
     Each robot's block is its own candidate LP (sparse form) with its bounds; the rows ``n_σᵀ (q_i − q_j) ≥ d``
     join robots i and j at every control point of each step with a side.  ``upto``: only samples 0..upto, the
-    steps before it and their sides (no closure): the prefix's LP.
+    steps before it and their sides (no closure): the prefix's LP.  ``pinned``: robots whose run is fixed,
+    ``{name: (robot, X)}`` with X its states (at least ``cand.bound + 1`` rows): they have no columns, their
+    control points are constants on the rows' right-hand side.
     """
+    pinned = pinned or {}
     ns = normals(dim)
     blocks, lps, bounds, costs, offsets, columns = [], {}, {}, [], {}, {}
     total = 0
@@ -204,14 +208,18 @@ def coupled_lp(robots: dict[str, RobotSetup], cand: TeamCandidate, d: float, dim
     for (i, j, t), k in sorted(cand.sides.items()):
         if upto is not None and t >= upto:
             continue
-        for pi, pj in zip(control_rows(robots[i].robot, columns[i], t), control_rows(robots[j].robot, columns[j], t)):
-            row = np.zeros(total)
-            for c, v in pi.items():
-                row[offsets[i] + c] += ns[k] @ v
-            for c, v in pj.items():
-                row[offsets[j] + c] -= ns[k] @ v
+        if i in pinned and j in pinned:  # two fixed runs: nothing to choose (the verifier judges them)
+            continue
+        for pi, pj in zip(_control(robots, pinned, columns, i, t), _control(robots, pinned, columns, j, t)):
+            row, rhs = np.zeros(total), d
+            for sign, name, point in ((1.0, i, pi), (-1.0, j, pj)):
+                if name in pinned:
+                    rhs -= sign * float(ns[k] @ point)
+                    continue
+                for c, v in point.items():
+                    row[offsets[name] + c] += sign * (ns[k] @ v)
             rows.append(row)
-            lo.append(d)
+            lo.append(rhs)
     A = sp.vstack([sp.block_diag(blocks, format="csr")] + ([sp.csr_matrix(np.array(rows))] if rows else []))
     row_lo = np.concatenate([bounds[n][0] for n in robots] + [np.array(lo)])
     row_hi = np.concatenate([bounds[n][1] for n in robots] + [np.full(len(lo), np.inf)])
@@ -240,7 +248,27 @@ def coupled_lp(robots: dict[str, RobotSetup], cand: TeamCandidate, d: float, dim
     return out
 
 
-def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: TeamCandidate, world) -> int:
+def _control(robots, pinned, columns, name: str, t: int) -> list:
+    """Robot ``name``'s control points of piece t: {column: coefficients} for a robot of the LP, points if pinned."""
+    if name not in pinned:
+        return control_rows(robots[name].robot, columns[name], t)
+    robot, X = pinned[name]
+    return fixed_control_points(robot, np.asarray(X, float), t)
+
+
+def fixed_control_points(robot, X: np.ndarray, t: int) -> list[np.ndarray]:
+    """The control points of piece t of a fixed run with states X (as :func:`control_rows`, numbers)."""
+    pos = list(robot.position)
+    w = len(pos)
+    start, end = X[t][pos], X[t + 1][pos]
+    if robot.model not in ARC_MODELS:
+        return [start, end]
+    middle = start + 0.5 * float(robot.dt) * X[t][[w + q for q in pos]]
+    return [start, middle, end]
+
+
+def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: TeamCandidate, world,
+                     pinned: dict | None = None) -> int:
     """Exclude the shortest prefix of ``cand`` whose coupled LP is infeasible; return the LPs solved.
 
     The prefix's LP (samples 0..m, every robot's cells and the sides of the steps before m, no closure) is a
@@ -248,10 +276,10 @@ def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: Team
     The clause "not (these cells up to m and these sides)" is sound for every bound: every team candidate that
     starts so has an infeasible prefix LP.  The sides of the first steps are left out of the clause as long as the
     prefix stays infeasible without their rows (bisection again: fewer rows, more feasible).  Without an
-    infeasible prefix the candidate itself is blocked.
+    infeasible prefix the candidate itself is blocked.  ``pinned``: :func:`coupled_lp`'s fixed runs.
     """
     lo, hi, calls = 0, cand.bound, 0  # the prefix up to lo is feasible (x0 alone), up to hi is not (the whole one)
-    whole_prefix_infeasible = coupled_lp(robots, cand, world.separation, world.dim, upto=hi) is None
+    whole_prefix_infeasible = coupled_lp(robots, cand, world.separation, world.dim, upto=hi, pinned=pinned) is None
     calls += 1
     if not whole_prefix_infeasible:  # only the closure makes it infeasible: this candidate at this bound
         enc.block_team(cand)
@@ -259,7 +287,7 @@ def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: Team
     while hi - lo > 1:
         mid = (lo + hi) // 2
         calls += 1
-        if coupled_lp(robots, cand, world.separation, world.dim, upto=mid) is None:
+        if coupled_lp(robots, cand, world.separation, world.dim, upto=mid, pinned=pinned) is None:
             hi = mid
         else:
             lo = mid
@@ -269,7 +297,7 @@ def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: Team
         mid = (first + last) // 2
         calls += 1
         kept = {key: k for key, k in cand.sides.items() if key[2] >= mid}
-        if coupled_lp(robots, replace(cand, sides=kept), world.separation, world.dim, upto=hi) is None:
+        if coupled_lp(robots, replace(cand, sides=kept), world.separation, world.dim, upto=hi, pinned=pinned) is None:
             first = mid
         else:
             last = mid
@@ -297,7 +325,7 @@ def team_plan(world, robots: dict[str, RobotSetup], cand: TeamCandidate, traject
     """The candidate's team plan from each robot's (X, U) (status sat, not yet verified)."""
     K, parts = cand.bound, {}
     for name, (X, U) in trajectories.items():
-        robot = robots[name].robot
+        robot = robots[name].robot if name in robots else world.robots[name]
         labels = tuple(world.labels_at(np.asarray(x)[list(robot.position)]) for x in X)
         parts[name] = Plan(status=SAT, spec=spec, horizon=K, loop=cand.loop, cells=tuple(cand.cells[name]),
                            labels=labels, states=np.asarray(X), inputs=np.asarray(U), dynamics=Dynamics.of(robot),
@@ -306,8 +334,14 @@ def team_plan(world, robots: dict[str, RobotSetup], cand: TeamCandidate, traject
 
 
 def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tally, *, spec: str, semantics: str,
-           samples_only: bool, explain_method: str, deadline: float) -> TeamPlan | None:
-    """The lazy loop at bound K: a verified team plan, or None when bound K has no candidate left."""
+           samples_only: bool, explain_method: str, deadline: float, pinned: dict | None = None) -> TeamPlan | None:
+    """The lazy loop at bound K: a verified team plan, or None when bound K has no candidate left.
+
+    ``pinned``: robots of ``enc`` whose run is fixed, ``{name: (X, U)}`` on K steps (their cells pinned in
+    ``enc`` by the caller); they join the coupled LP as constants (:func:`coupled_lp`) and the plan as they are.
+    """
+    pinned = pinned or {}
+    fixed = {n: (world.robots[n], X) for n, (X, _) in pinned.items()}
     while True:
         if time.perf_counter() > deadline:
             raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
@@ -334,12 +368,12 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
         if cand.sides:
             tally.coupled_lps += 1
             tally.lp_calls += 1
-            own = coupled_lp(robots, cand, world.separation, world.dim)
+            own = coupled_lp(robots, cand, world.separation, world.dim, pinned=fixed)
             if own is None:
-                tally.lp_calls += separation_lemma(robots, enc, cand, world)
+                tally.lp_calls += separation_lemma(robots, enc, cand, world, pinned=fixed)
                 tally.blocked += 1
                 continue
-        plan = team_plan(world, robots, cand, own, spec=spec, semantics=semantics)
+        plan = team_plan(world, robots, cand, {**pinned, **own}, spec=spec, semantics=semantics)
         verdict = verify_team_plan(plan, world, formula, semantics=semantics, samples_only=samples_only)
         if verdict.ok:
             return plan
@@ -364,6 +398,7 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
                           verification_failures=len(tally.failures), stopped_in=stopped_in, unsat_reason=reason,
                           verification_messages=tuple(messages or tally.failures[-5:]),
                           lp={"coupled": tally.coupled_lps, "blocked": tally.blocked},
+                          team_stage="joint" if status == SAT else None,
                           time_total_s=time.perf_counter() - started)
         if plan is not None:
             return TeamPlan(status=plan.status, spec=spec, horizon=plan.horizon, robots=plan.robots, loop=plan.loop,

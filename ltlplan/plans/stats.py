@@ -72,6 +72,10 @@ class PlanStats:
       verified on the disc), ``"point"`` (a body smaller than half the LP's
       margin: the reference point's own world, a relaxation whose plans keep
       the margin from the walls) — and ``configuration_note`` saying why;
+    * a team (:mod:`ltlplan.planner.team`): ``team_stage``, the stage that produced the plan — ``"delays"``
+      (each robot's own plan, some started late), ``"repair"`` (some robots planned again around the fixed runs
+      of the robots before them), ``"joint"`` (the joint search), prefixed ``"assignment+"`` when a robot was
+      named for each "some robot" atom first;
     * seconds: ``time_abstraction_s``, ``time_automaton_s``, ``time_sat_s``,
       ``time_lp_s``, ``time_verify_s``, ``time_timing_s``, ``time_total_s``;
     * ``lp``: the LP solves by purpose (``lp_calls_check``, ``lp_calls_core``,
@@ -113,6 +117,7 @@ class PlanStats:
     automaton_limit: str | None = None
     configuration: str | None = None
     configuration_note: str | None = None
+    team_stage: str | None = None
     time_abstraction_s: float = 0.0
     time_automaton_s: float = 0.0
     time_sat_s: float = 0.0
