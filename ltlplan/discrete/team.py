@@ -102,12 +102,15 @@ class TeamCandidate:
 
 
 def cell_geometry(names: Sequence[str], vertices: Mapping[str, Sequence[np.ndarray]], d: float, dim: int,
-                  polytopes: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]] | None = None) -> Geometry:
+                  polytopes: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]] | None = None, *,
+                  deadline: float | None = None) -> Geometry:
     """:class:`Geometry` of the robots' cells (``vertices[i][a]``: cell a's vertices, (V, dim)) for separation d.
 
     Near: the cells' axis boxes are within d in the L∞ norm (a superset of the Euclidean near pairs); sides: σ with
     ``max_a n_σᵀp − min_b n_σᵀq ≥ d``; apart: the farthest vertex pair is closer than d; with ``polytopes``
-    (``(A, b)`` of each cell), clash: the side pairs no two points of the cells keep at once (an LP each).
+    (``(A, b)`` of each cell), clash: the side pairs no two points of the cells keep at once (an LP each), for
+    the cell pairs reached before ``deadline`` (a ``time.perf_counter()`` instant; the others get no clash
+    clauses, which only weakens the pruning).
     """
     ns = normals(dim)
     near, sides, apart = {}, {}, {}
@@ -133,8 +136,13 @@ def cell_geometry(names: Sequence[str], vertices: Mapping[str, Sequence[np.ndarr
     clash = {}
     if polytopes is not None:
         for i, j in itertools.combinations(names, 2):
-            clash[(i, j)] = {ab: _clashing_sides(polytopes[i][ab[0]], polytopes[j][ab[1]], ns, sides[(i, j)][ab], d)
-                             for ab in near[(i, j)] if len(near[(i, j)]) * len(ns) ** 2 <= MAX_CLASH_LPS}
+            if len(near[(i, j)]) * len(ns) ** 2 > MAX_CLASH_LPS:
+                continue
+            found = clash.setdefault((i, j), {})
+            for ab in sorted(near[(i, j)]):
+                if deadline is not None and time.perf_counter() > deadline:
+                    break
+                found[ab] = _clashing_sides(polytopes[i][ab[0]], polytopes[j][ab[1]], ns, sides[(i, j)][ab], d)
     return Geometry(near, sides, apart, len(ns), clash)
 
 

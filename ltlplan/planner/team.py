@@ -260,7 +260,7 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
             continue
         if can_repair and k and time.perf_counter() < deadline:
             team = repair(sub, name, conjunction(parts[name]), {n: settled(p) for n, p in chosen.items()},
-                          start=plans[name].horizon, check=check, spec=spec, samples_only=samples_only,
+                          plans[name], check=check, spec=spec, samples_only=samples_only,
                           explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs)
             if team is not None:
                 repaired.append(name)

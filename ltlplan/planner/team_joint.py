@@ -67,11 +67,13 @@ from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms
 from ltlplan.spec.formula import Formula
 from ltlplan.world.fingerprint import fingerprint
-from ltlplan.world.paths import ARC_MODELS
+from ltlplan.world.paths import ARC_MODELS, control_points
 from ltlplan.world.team import regions_of, team_letter
 
 #: The largest product of the robots' proof graphs the unsat check builds (nodes).
 MAX_PRODUCT = 20_000
+#: The share of the time left that the separation geometry's side-pair LPs may take.
+CLASH_SHARE = 0.25
 #: The bound limit of the joint search when the caller gives none.
 DEFAULT_MAX_HORIZON = 40
 #: Why the joint search proves ``unsat``.
@@ -140,8 +142,11 @@ def graph_proof(world, robots: dict[str, RobotSetup], formula: Formula, *, sampl
         return None
 
 
-def encoder(world, robots: dict[str, RobotSetup], formula: Formula) -> TeamEncoder:
-    """The team's :class:`~ltlplan.discrete.team.TeamEncoder`: cells, counts, separation geometry, forced steps."""
+def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline: float | None = None) -> TeamEncoder:
+    """The team's :class:`~ltlplan.discrete.team.TeamEncoder`: cells, counts, separation geometry, forced steps.
+
+    The geometry's side-pair LPs stop at :data:`CLASH_SHARE` of the time left before ``deadline``.
+    """
     graphs = {n: robot_graph(r.graph.adjacency, letters_of(r.graph.labels, r.regions), r.initial)
               for n, r in robots.items()}
     counts = {a: Count(t.region, t.count == "at_least", t.k) for a, t in world.team_atoms.items()}
@@ -149,7 +154,10 @@ def encoder(world, robots: dict[str, RobotSetup], formula: Formula) -> TeamEncod
     if world.separation > 0:
         vertices = {n: [np.asarray(c.vertices, float) for c in r.graph.cells] for n, r in robots.items()}
         polytopes = {n: [(np.asarray(c.A, float), np.asarray(c.b, float)) for c in r.graph.cells] for n, r in robots.items()}
-        geometry = cell_geometry(list(robots), vertices, world.separation, world.dim, polytopes)
+        clash_deadline = None if deadline is None else (
+            time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter()))
+        geometry = cell_geometry(list(robots), vertices, world.separation, world.dim, polytopes,
+                                 deadline=clash_deadline)
     enc = TeamEncoder(graphs, formula, counts=counts, geometry=geometry)
     for n, r in robots.items():
         for t, allowed in r.forced.items():
@@ -253,18 +261,7 @@ def _control(robots, pinned, columns, name: str, t: int) -> list:
     if name not in pinned:
         return control_rows(robots[name].robot, columns[name], t)
     robot, X = pinned[name]
-    return fixed_control_points(robot, np.asarray(X, float), t)
-
-
-def fixed_control_points(robot, X: np.ndarray, t: int) -> list[np.ndarray]:
-    """The control points of piece t of a fixed run with states X (as :func:`control_rows`, numbers)."""
-    pos = list(robot.position)
-    w = len(pos)
-    start, end = X[t][pos], X[t + 1][pos]
-    if robot.model not in ARC_MODELS:
-        return [start, end]
-    middle = start + 0.5 * float(robot.dt) * X[t][[w + q for q in pos]]
-    return [start, middle, end]
+    return list(control_points(robot, X, t))
 
 
 def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: TeamCandidate, world,
@@ -418,7 +415,7 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
         if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
             return answer(UNSAT, 0, reason=UNSAT_SEPARATION)
         limit = DEFAULT_MAX_HORIZON if max_horizon is None else int(max_horizon)
-        with encoder(world, robots, formula) as enc:
+        with encoder(world, robots, formula, deadline=deadline) as enc:
             for K in range(1, limit + 1):
                 for n, r in robots.items():
                     tally.lemmas += r.store.extend_to(enc.robot(n), K)

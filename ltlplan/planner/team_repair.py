@@ -103,14 +103,14 @@ def pair_geometry(graphs: dict, visited: dict[str, list[int]], name: str, d: flo
     return Geometry(near, sides, apart, num if num is not None else 0, {})
 
 
-def repair(world, name: str, part: Formula, pinned: dict[str, Plan], *, start: int, check: Formula, spec: str,
+def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, *, check: Formula, spec: str,
            samples_only: bool, explain_method: str, deadline: float, tally: Tally,
            graphs: dict | None = None) -> TeamPlan | None:
     """Robot ``name``'s part planned against the ``pinned`` robots' runs (module docstring): a verified team plan.
 
     ``world``: the team of the pinned robots and ``name``; ``part``: robot ``name``'s conjuncts (``name.r``
-    atoms); ``check``: the formula the team plan must pass (every robot's conjuncts); ``start``: the first bound
-    to try (robot ``name``'s own plan's); ``graphs``: a cache of the robots' cell graphs (filled here).  None when
+    atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``check``: the formula the team
+    plan must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).  None when
     no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
     """
     graphs = {} if graphs is None else graphs
@@ -126,7 +126,7 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], *, start: i
     lists[name] = robot_graph(me.graph.adjacency, letters_of(me.graph.labels, me.regions), me.initial)
     geometry = pair_geometry({**graphs, name: me.graph}, visited, name, world.separation, world.dim) \
         if world.separation > 0 else None
-    lo = first_bound(pinned, start)
+    lo = first_bound(pinned, own.horizon)
     pins = 0
     try:
         with TeamEncoder(lists, part, geometry=geometry) as enc:
