@@ -144,11 +144,13 @@ def test_coverage_is_planned_by_an_assignment():
 
 def test_a_wrong_assignment_gives_no_unsat():
     """The nearest robot may not visit a (``G !r0.a``): the stronger mission is unsat, the mission is not."""
-    result = ltlplan.plan(WORLD, "G F a & G !r0.a", timeout=60)
-    assert result.status != "unsat"
-    if result.status == "sat":
-        assert verify_team_plan(result, WORLD, "G F a & G !r0.a").ok
-        assert result.stats.team_stage == "joint"
+    world = team_world({"r0": single([1, 2]), "r1": single([8, 8])},
+                       regions={"a": {"box": [[3, 4], [0, 10]]}, "b": {"box": [[7, 10], [0, 10]]}})
+    assert str(strengthen(parse("G F a & G !r0.a"), world)) == str(parse("G F r0.a & G !r0.a"))
+    result = ltlplan.plan(world, "G F a & G !r0.a", timeout=60)
+    assert result.status == "sat", result.stats
+    assert verify_team_plan(result, world, "G F a & G !r0.a").ok
+    assert result.stats.team_stage == "joint"
 
 
 def test_a_robot_that_must_yield_in_the_pocket_is_still_planned():

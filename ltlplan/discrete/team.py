@@ -129,7 +129,8 @@ def cell_geometry(names: Sequence[str], vertices: Mapping[str, Sequence[np.ndarr
                 if gap > d:
                     continue
                 n_pairs.add((a, b))
-                far = max(float(np.linalg.norm(p - q)) for p in vertices[i][a] for q in vertices[j][b])
+                va, vb = np.asarray(vertices[i][a], float), np.asarray(vertices[j][b], float)
+                far = float(np.max(np.linalg.norm(va[:, None, :] - vb[None, :, :], axis=2)))
                 if far < d:
                     a_pairs.add((a, b))
         near[(i, j)], sides[(i, j)], apart[(i, j)] = frozenset(n_pairs), s_pairs, frozenset(a_pairs)

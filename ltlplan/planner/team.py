@@ -38,6 +38,8 @@ import os
 import time
 from dataclasses import replace
 
+import numpy as np
+
 
 from ltlplan import verify
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
@@ -70,6 +72,8 @@ MAX_MESSAGES = 5
 REPAIR_SHARE = 0.7
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
+#: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
+SAMPLE_SLACK = 0.99
 #: How a violation list says that the deadline stopped the scheduling.
 TIME_LIMIT = "the time limit ran out"
 #: The stats counters a team run sums over its robots' runs.
@@ -292,12 +296,37 @@ def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula
         if team is None:
             failures.append(why)
             continue
+        close = too_close_at_samples(team, world, name)
+        if close is not None:  # the verifier would reject it too: its samples are points of the paths
+            failures.append(close)
+            continue
         verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
                                    samples_only=samples_only)
         if verdict.ok:
             return team, trial
         failures.append(verdict.violation)
     return None, None
+
+
+def too_close_at_samples(team: TeamPlan, world, name: str) -> str | None:
+    """Why robot ``name`` is clearly too close to another robot at a sample of ``team`` (None if it is not).
+
+    Clearly: closer than :data:`SAMPLE_SLACK` times the separation, well inside the verifier's tolerance, so a
+    plan this rejects the verifier rejects too; a cheap first test of a start delay.
+    """
+    d = world.separation
+    if d <= 0:
+        return None
+    pos = {n: np.asarray(p.states, float)[:, list(world.robots[n].position)] for n, p in team.robots.items()}
+    for other in pos:
+        if other == name:
+            continue
+        gap = np.linalg.norm(pos[name] - pos[other], axis=1)
+        t = int(np.argmin(gap))
+        if gap[t] < SAMPLE_SLACK * d:
+            return (f"separation: robots {other!r} and {name!r} are {gap[t]:.5g} m apart at sample {t}, closer than "
+                    f"the separation {d:g} m")
+    return None
 
 
 def schedule(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str = "ltl",

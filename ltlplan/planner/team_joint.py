@@ -100,10 +100,13 @@ class RobotSetup:
         return self.view.robot
 
 
-def setup(world, name: str, formula: Formula, *, samples_only: bool, deadline: float) -> RobotSetup:
-    """Robot ``name``'s :class:`RobotSetup` (its LP over the regions the formula's atoms read of it)."""
+def setup(world, name: str, formula: Formula, *, samples_only: bool, deadline: float, graph=None) -> RobotSetup:
+    """Robot ``name``'s :class:`RobotSetup` (its LP over the regions the formula's atoms read of it).
+
+    ``graph``: robot ``name``'s cell graph when the caller has it (else it is built).
+    """
     view = world.view(name)
-    graph = abstract(view)
+    graph = abstract(view) if graph is None else graph
     initial, start_letter = initial_cells(view, graph)
     forced, _ = forced_cells(view, graph, view.robot)
     regions = regions_of(world, name, atoms(formula))

@@ -9,12 +9,16 @@ every step where robot k may come near robot j the rows
 SAT chooses.
 
 Why the joint machinery and not a new encoder: the earlier robots *are* robots
-of a :class:`~ltlplan.discrete.team.TeamEncoder` whose cells are pinned by unit
-clauses to their runs' cells (the cells their plans were planned in, so every
-step is a move of their graph), and whose LP columns are replaced by their
-states (:func:`~ltlplan.planner.team_joint.coupled_lp`'s ``pinned``).  Side
-variables exist only for the pairs (j, k): the encoder's geometry is built for
-those pairs alone, over the cells robot j visits.  So the candidate search, the
+of a :class:`~ltlplan.discrete.team.TeamEncoder`, each with a graph of its own
+samples (:func:`run_graph`: one node per sample of its run, the node's
+"vertices" the control points of the pieces at it, so its position at the
+sample lies in their hull), pinned by unit clauses to the node of each step,
+and their LP columns are replaced by their states
+(:func:`~ltlplan.planner.team_joint.coupled_lp`'s ``pinned``).  The geometry
+is then exact in time: robot k's cell a is near robot j at step t only when a
+comes within d of where j is then, and the sides a cell can keep are judged
+against those points, so a robot far away needs no side at all.  Side
+variables exist only for the pairs (j, k).  So the candidate search, the
 robot's own LP lemmas (:func:`~ltlplan.continuous.explain`), the coupled LP's
 prefix lemmas (:func:`~ltlplan.planner.team_joint.separation_lemma`) and the
 verification are the joint search's own code (:func:`~ltlplan.planner.team_joint.decide`),
@@ -45,14 +49,13 @@ from ltlplan.discrete.team import Geometry, TeamEncoder, cell_geometry, robot_gr
 from ltlplan.errors import SolverError, TimeLimitReached
 from ltlplan.planner.emptiness import letters_of
 from ltlplan.planner.team_joint import Tally, decide, setup
-from ltlplan.planner.team_runs import continued, continued_index
+from ltlplan.planner.team_runs import continued
 from ltlplan.plans import Plan, TeamPlan
 from ltlplan.spec.formula import Formula
+from ltlplan.world.paths import control_points
 
 #: How many bounds beyond its first bound a repair tries.
 REPAIR_EXTRA = 20
-#: How far (metres) a pinned robot's sample may lie outside the cell its plan names and still be pinned there.
-PIN_TOLERANCE = 1e-6
 
 
 def loop_allowed(pinned: dict[str, Plan], K: int, l: int) -> bool:
@@ -68,39 +71,49 @@ def first_bound(pinned: dict[str, Plan], start: int) -> int:
     return K
 
 
-def pinnable(plan: Plan, graph, robot) -> bool:
-    """Whether ``plan``'s cells are cells of ``graph`` holding its samples (then its cells can be pinned)."""
-    if plan.loop is None or len(plan.cells) != plan.horizon + 1:
-        return False
-    X = np.asarray(plan.states, float)[:, list(robot.position)]
-    for x, c in zip(X, plan.cells):
-        if not 0 <= c < len(graph.cells):
-            return False
-        cell = graph.cells[c]
-        if np.any(np.asarray(cell.A, float) @ x > np.asarray(cell.b, float) + PIN_TOLERANCE):
-            return False
-    return True
+def node_of(p: Plan, t: int) -> int:
+    """The node of :func:`run_graph` that ``p``'s continued run is at on step t (sample K is the loop's node)."""
+    if p.loop is None or t < p.loop:
+        return min(t, p.horizon)
+    return p.loop + (t - p.loop) % (p.horizon - p.loop)
 
 
-def pair_geometry(graphs: dict, visited: dict[str, list[int]], name: str, d: float, dim: int) -> Geometry:
+def run_graph(p: Plan, robot) -> tuple[tuple, list[np.ndarray]]:
+    """A pinned run as a cell graph: (adjacency, vertices) with one node per sample 0..K-1 (a lasso's K is its l).
+
+    Node n's vertices are the control points of the pieces that start or end at a sample of node n, so the run's
+    position there is in their hull, and its pieces lie in the hull of two consecutive nodes' vertices.
+    """
+    span = p.horizon + (p.horizon - p.loop) + 1
+    X, _ = continued(p, robot, span)
+    points: dict[int, list] = {}
+    moves: dict[int, set] = {}
+    for t in range(span):
+        a, b = node_of(p, t), node_of(p, t + 1)
+        ctrl = control_points(robot, X, t)
+        points.setdefault(a, []).extend(ctrl)
+        points.setdefault(b, []).extend(ctrl)
+        if a != b:
+            moves.setdefault(a, set()).add(b)
+            moves.setdefault(b, set()).add(a)
+    nodes = range(max(points) + 1)
+    return (tuple(tuple(sorted(moves.get(n, ()))) for n in nodes),
+            [np.unique(np.asarray(points[n], float), axis=0) for n in nodes])
+
+
+def pair_geometry(runs: dict[str, list[np.ndarray]], cells: list[np.ndarray], name: str, d: float,
+                  dim: int) -> Geometry:
     """The separation :class:`~ltlplan.discrete.team.Geometry` of the pairs (j, ``name``), j the pinned robots.
 
-    Robot j's part is computed over the cells it visits only (its cells are pinned), then mapped back to its cell
-    ids; no other pair gets side variables.
+    ``runs[j]``: the vertices of robot j's :func:`run_graph` nodes; ``cells``: robot ``name``'s cells' vertices.
+    No other pair gets side variables.
     """
-    near, sides, apart = {}, {}, {}
-    num = None
-    mine = [np.asarray(c.vertices, float) for c in graphs[name].cells]
-    for j, cells in visited.items():
-        theirs = [np.asarray(graphs[j].cells[c].vertices, float) for c in cells]
-        g = cell_geometry([j, name], {j: theirs, name: mine}, d, dim)
+    near, sides, apart, num = {}, {}, {}, 0
+    for j, nodes in runs.items():
+        g = cell_geometry([j, name], {j: nodes, name: cells}, d, dim)
         num = g.num_sides
-        if d <= 0:
-            continue
-        near[(j, name)] = frozenset((cells[a], b) for a, b in g.near[(j, name)])
-        sides[(j, name)] = {(cells[a], b): s for (a, b), s in g.sides[(j, name)].items()}
-        apart[(j, name)] = frozenset((cells[a], b) for a, b in g.apart[(j, name)])
-    return Geometry(near, sides, apart, num if num is not None else 0, {})
+        near[(j, name)], sides[(j, name)], apart[(j, name)] = g.near[(j, name)], g.sides[(j, name)], g.apart[(j, name)]
+    return Geometry(near, sides, apart, num, {})
 
 
 def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, *, check: Formula, spec: str,
@@ -110,22 +123,20 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
 
     ``world``: the team of the pinned robots and ``name``; ``part``: robot ``name``'s conjuncts (``name.r``
     atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``check``: the formula the team
-    plan must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).  None when
+    plan must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).
+    The ``pinned`` plans must be lassos.  None when
     no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
     """
     graphs = {} if graphs is None else graphs
-    for n in [*pinned, name]:
-        if n not in graphs:
-            graphs[n] = abstract(world.view(n))
-    if not all(pinnable(p, graphs[n], world.robots[n]) for n, p in pinned.items()):
-        return None
-    me = setup(world, name, part, samples_only=samples_only, deadline=deadline)
-    visited = {n: sorted(set(p.cells)) for n, p in pinned.items()}
-    lists = {n: robot_graph(graphs[n].adjacency, [()] * len(graphs[n].cells), (p.cells[0],))
-             for n, p in pinned.items()}
+    if name not in graphs:
+        graphs[name] = abstract(world.view(name))
+    me = setup(world, name, part, samples_only=samples_only, deadline=deadline, graph=graphs[name])
+    runs = {n: run_graph(p, world.robots[n]) for n, p in pinned.items()}
+    lists = {n: robot_graph(adjacency, [()] * len(vertices), (0,)) for n, (adjacency, vertices) in runs.items()}
     lists[name] = robot_graph(me.graph.adjacency, letters_of(me.graph.labels, me.regions), me.initial)
-    geometry = pair_geometry({**graphs, name: me.graph}, visited, name, world.separation, world.dim) \
-        if world.separation > 0 else None
+    geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()},
+                             [np.asarray(c.vertices, float) for c in me.graph.cells], name, world.separation,
+                             world.dim) if world.separation > 0 else None
     lo = first_bound(pinned, own.horizon)
     pins = 0
     try:
@@ -140,7 +151,7 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
                 if not allowed:
                     continue
                 for t, (n, p) in itertools.product(range(pins, K + 1), pinned.items()):
-                    enc.add_clause([enc.robot_cell_lit(n, t, p.cells[continued_index(p, t)])])
+                    enc.add_clause([enc.robot_cell_lit(n, t, node_of(p, t))])
                 pins = max(pins, K + 1)
                 for l in sorted(set(range(K)) - set(allowed)):
                     enc.add_clause([-enc.loop_lit(K, l)])
@@ -156,4 +167,4 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
     return None
 
 
-__all__ = ["repair", "loop_allowed", "first_bound", "pinnable", "pair_geometry", "REPAIR_EXTRA"]
+__all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA"]
