@@ -296,11 +296,16 @@ class TeamEncoder(BmcEncoder):
 
     # -- models ------------------------------------------------------------------------------------
 
-    def solve_team(self, bound: int, *, deadline: float | None = None) -> TeamCandidate | None:
-        """A team model of exactly this bound (every robot's cells, the loop, the sides), or None."""
+    def solve_team(self, bound: int, *, deadline: float | None = None,
+                   assumptions: Sequence[int] = ()) -> TeamCandidate | None:
+        """A team model of exactly this bound (every robot's cells, the loop, the sides), or None.
+
+        ``assumptions``: literals that hold in this call only (None then says: no model with them).
+        """
         act = self._ensure_bound(bound)
+        assume = [act] + self._check_lits(assumptions)
         t0 = time.perf_counter()
-        ok = self._solver.solve(assumptions=[act]) if deadline is None else self._solve_until(deadline, [act])
+        ok = self._solver.solve(assumptions=assume) if deadline is None else self._solve_until(deadline, assume)
         self._time += time.perf_counter() - t0
         self._calls += 1
         if not ok:

@@ -334,8 +334,11 @@ def team_plan(world, robots: dict[str, RobotSetup], cand: TeamCandidate, traject
 
 
 def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tally, *, spec: str, semantics: str,
-           samples_only: bool, explain_method: str, deadline: float, pinned: dict | None = None) -> TeamPlan | None:
+           samples_only: bool, explain_method: str, deadline: float, pinned: dict | None = None,
+           assumptions: tuple[int, ...] = ()) -> TeamPlan | None:
     """The lazy loop at bound K: a verified team plan, or None when bound K has no candidate left.
+
+    ``assumptions``: literals every candidate of this call keeps (None then says: none left with them).
 
     ``pinned``: robots of ``enc`` whose run is fixed, ``{name: (X, U)}`` on K steps (their cells pinned in
     ``enc`` by the caller); they join the coupled LP as constants (:func:`coupled_lp`) and the plan as they are.
@@ -347,7 +350,7 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
             raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
         tally.iterations += 1
         tally.sat_calls += 1
-        cand = enc.solve_team(K, deadline=deadline)
+        cand = enc.solve_team(K, deadline=deadline, assumptions=assumptions)
         if cand is None:
             return None
         own, refuted = {}, False

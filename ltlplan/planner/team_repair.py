@@ -34,7 +34,11 @@ may only go back to an l at or after each earlier robot's loop start l_j with
 false.  Robots without a loop (free ends, LTLf) are not repaired.  The bounds
 tried start at the larger of robot k's own first plan's bound and the earliest
 bound with an allowed loop, and go :data:`REPAIR_EXTRA` beyond it: a repair is
-a fast first mode, not a complete search (the joint search is that).
+a fast first mode, not a complete search (the joint search is that).  At each
+bound robot k first keeps its own plan's cells (SAT assumptions: only the sides
+and the timing within the cells change, the LP moves it aside), then any cells:
+a conflict is usually passing someone in a shared cell, and a search over all
+cell paths pays an LP refutation for each path its dynamics cannot follow.
 """
 
 from __future__ import annotations
@@ -49,13 +53,15 @@ from ltlplan.discrete.team import Geometry, TeamEncoder, cell_geometry, robot_gr
 from ltlplan.errors import SolverError, TimeLimitReached
 from ltlplan.planner.emptiness import letters_of
 from ltlplan.planner.team_joint import Tally, decide, setup
-from ltlplan.planner.team_runs import continued
+from ltlplan.planner.team_runs import continued, continued_index
 from ltlplan.plans import Plan, TeamPlan
 from ltlplan.spec.formula import Formula
 from ltlplan.world.paths import control_points
 
 #: How many bounds beyond its first bound a repair tries.
 REPAIR_EXTRA = 20
+#: How far (metres) a sample may lie outside the cell its plan names and still count as in it.
+CELL_TOLERANCE = 1e-6
 
 
 def loop_allowed(pinned: dict[str, Plan], K: int, l: int) -> bool:
@@ -116,6 +122,25 @@ def pair_geometry(runs: dict[str, list[np.ndarray]], cells: list[np.ndarray], na
     return Geometry(near, sides, apart, num, {})
 
 
+def in_cells(plan: Plan, graph, robot) -> bool:
+    """Whether ``plan``'s cells are cells of ``graph`` that hold its samples (then they can be assumed)."""
+    if len(plan.cells) != plan.horizon + 1:
+        return False
+    X = np.asarray(plan.states, float)[:, list(robot.position)]
+    for x, c in zip(X, plan.cells):
+        if not 0 <= c < len(graph.cells):
+            return False
+        cell = graph.cells[c]
+        if np.any(np.asarray(cell.A, float) @ x > np.asarray(cell.b, float) + CELL_TOLERANCE):
+            return False
+    return True
+
+
+def own_cells(enc: TeamEncoder, name: str, own: Plan, K: int) -> tuple[int, ...]:
+    """The literals "robot ``name`` is in its own plan's cell" for the samples 0..K (the plan continued)."""
+    return tuple(enc.robot_cell_lit(name, t, own.cells[continued_index(own, t)]) for t in range(K + 1))
+
+
 def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, *, check: Formula, spec: str,
            samples_only: bool, explain_method: str, deadline: float, tally: Tally,
            graphs: dict | None = None) -> TeamPlan | None:
@@ -137,6 +162,7 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
     geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()},
                              [np.asarray(c.vertices, float) for c in me.graph.cells], name, world.separation,
                              world.dim) if world.separation > 0 else None
+    fits = in_cells(own, me.graph, world.robots[name])
     lo = first_bound(pinned, own.horizon)
     pins = 0
     try:
@@ -157,11 +183,14 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
                     enc.add_clause([-enc.loop_lit(K, l)])
                 tally.lemmas += me.store.extend_to(enc.robot(name), K)
                 runs = {n: continued(p, world.robots[n], K) for n, p in pinned.items()}
-                plan = decide(world, {name: me}, enc, check, K, tally, spec=spec, semantics="ltl",
-                              samples_only=samples_only, explain_method=explain_method, deadline=deadline,
-                              pinned=runs)
-                if plan is not None:
-                    return plan
+                # robot name's own cells first (only the sides and the timing in them change), then any cells
+                tries = ((own_cells(enc, name, own, K), ()) if fits else ((),))
+                for assumptions in tries:
+                    plan = decide(world, {name: me}, enc, check, K, tally, spec=spec, semantics="ltl",
+                                  samples_only=samples_only, explain_method=explain_method, deadline=deadline,
+                                  pinned=runs, assumptions=assumptions)
+                    if plan is not None:
+                        return plan
     except (TimeLimitReached, SolverError):
         return None
     return None
