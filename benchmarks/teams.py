@@ -61,7 +61,7 @@ def _stats(result) -> dict:
     s = result.stats
     return {"status": result.status.value, "horizon": int(result.horizon), "loop": result.loop,
             "lp_calls": int(s.lp_calls), "sat_calls": int(s.sat_calls), "stopped_in": s.stopped_in and str(s.stopped_in),
-            "verification_failures": int(s.verification_failures)}
+            "verification_failures": int(s.verification_failures), "team_stage": s.team_stage}
 
 
 def run_ltlplan(sc: Scenario, *, timeout: float) -> dict:

@@ -34,7 +34,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,13 +175,17 @@ class TeamEncoder(BmcEncoder):
     """The team's BMC in one incremental SAT solver (module docstring).
 
     ``graphs``: each robot's :class:`RobotGraph` (in the team's order); ``counts``: the count atoms by name;
-    ``geometry``: the separation's :class:`Geometry` (None: no separation).  Lasso witnesses only: every robot's
-    run is infinite, and one that ends at rest loops on its last cell.
+    ``geometry``: the separation's :class:`Geometry` (None: no separation); ``fixed``: robots whose cell at each
+    sample is known, ``{name: sample -> cell}`` (unit clauses; the separation clauses of their other cells are
+    left out).  Lasso witnesses only: every robot's run is infinite, and one that ends at rest loops on its last
+    cell.
     """
 
     def __init__(self, graphs: Mapping[str, RobotGraph], formula: Formula, *,
-                 counts: Mapping[str, Count] | None = None, geometry: Geometry | None = None, **options) -> None:
+                 counts: Mapping[str, Count] | None = None, geometry: Geometry | None = None,
+                 fixed: Mapping[str, Callable[[int], int]] | None = None, **options) -> None:
         self.names = tuple(graphs)
+        self.fixed = dict(fixed or {})
         self.counts = dict(counts or {})
         self.derived_atoms = frozenset(self.counts)
         self.geometry = geometry
@@ -210,14 +214,27 @@ class TeamEncoder(BmcEncoder):
         while len(self._cells) <= t:
             s = len(self._cells)
             super()._ensure_step(s)
+            for name, cell_at in self.fixed.items():
+                self._add([self._cells[s][self.offsets[name] + cell_at(s)]])
             if s > 0 and self.geometry is not None:
                 self._separation(s - 1)
+
+    def _at(self, i: str, j: str, s: int, pairs):
+        """The cell pairs (a, b) of ``pairs`` (a set, or a dict's items) that robots i and j can be in at sample s."""
+        fa, fb = (self.fixed[n](s) if n in self.fixed else None for n in (i, j))
+        if fa is None and fb is None:
+            return pairs
+        items = pairs if isinstance(pairs, (set, frozenset)) else dict(pairs)
+        keys = [ab for ab in items if (fa is None or ab[0] == fa) and (fb is None or ab[1] == fb)]
+        return frozenset(keys) if isinstance(pairs, (set, frozenset)) else [(ab, items[ab]) for ab in keys]
 
     def _separation(self, t: int) -> None:
         """The side variables and clauses of step ``t → t+1`` (module docstring)."""
         g = self.geometry
         for i, j in itertools.combinations(self.names, 2):
             near = g.near.get((i, j), frozenset())
+            if self.fixed:  # a fixed robot is in one known cell at each sample
+                near = self._at(i, j, t, near) | self._at(i, j, t + 1, near)
             if not near:
                 continue
             sides = tuple(self._new("side", i, j, t, k) for k in range(g.num_sides))
@@ -235,7 +252,7 @@ class TeamEncoder(BmcEncoder):
                     for k, k2 in pairs:
                         self._add([-ca, -cb, -prev[k], -sides[k2]])
             for s in (t, t + 1):
-                for (a, b), possible in g.sides[(i, j)].items():
+                for (a, b), possible in self._at(i, j, s, g.sides[(i, j)].items()):
                     ca, cb = self.robot_cell_lit(i, s, a), self.robot_cell_lit(j, s, b)
                     if (a, b) in near:
                         self._add([-ca, -cb] + list(sides))
@@ -252,7 +269,7 @@ class TeamEncoder(BmcEncoder):
             return lit
         self._new("nearlit", i, j, s)
         partners: dict[int, list[int]] = {}
-        for a, b in near:
+        for a, b in (self._at(i, j, s, near) if self.fixed else near):
             partners.setdefault(a, []).append(b)
         ys = []
         for a, bs in sorted(partners.items()):

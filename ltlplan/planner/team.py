@@ -69,7 +69,10 @@ MAX_DELAY = 12
 #: The most violations kept in a team run's stats.
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
-REPAIR_SHARE = 0.7
+REPAIR_SHARE = 0.6
+#: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
+#: leaves time for the retry in another order and for the joint search).
+ROBOT_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
 #: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
@@ -224,7 +227,8 @@ def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *
     (:func:`schedule`'s rule); when none does, :func:`~ltlplan.planner.team_repair.repair` plans it again
     against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
     robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
-    others yield to it).  Every stage stops at ``deadline``.
+    others yield to it).  Every stage stops at ``deadline``; one robot's repair at :data:`ROBOT_SHARE` of the
+    time left.
     """
     can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
     failures: list[str] = []
@@ -263,9 +267,11 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
             chosen[name] = trial
             continue
         if can_repair and k and time.perf_counter() < deadline:
+            now = time.perf_counter()
             team = repair(sub, name, conjunction(parts[name]), {n: settled(p) for n, p in chosen.items()},
                           plans[name], check=check, spec=spec, samples_only=samples_only,
-                          explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs)
+                          explain_method=explain_method, deadline=now + ROBOT_SHARE * (deadline - now),
+                          tally=tally, graphs=graphs)
             if team is not None:
                 repaired.append(name)
                 chosen = dict(team.robots)

@@ -12,7 +12,8 @@ Why the joint machinery and not a new encoder: the earlier robots *are* robots
 of a :class:`~ltlplan.discrete.team.TeamEncoder`, each with a graph of its own
 samples (:func:`run_graph`: one node per sample of its run, the node's
 "vertices" the control points of the pieces at it, so its position at the
-sample lies in their hull), pinned by unit clauses to the node of each step,
+sample lies in their hull), fixed to the node of each step (the encoder's
+``fixed``: unit clauses, and no separation clauses for the other nodes),
 and their LP columns are replaced by their states
 (:func:`~ltlplan.planner.team_joint.coupled_lp`'s ``pinned``).  The geometry
 is then exact in time: robot k's cell a is near robot j at step t only when a
@@ -35,15 +36,16 @@ false.  Robots without a loop (free ends, LTLf) are not repaired.  The bounds
 tried start at the larger of robot k's own first plan's bound and the earliest
 bound with an allowed loop, and go :data:`REPAIR_EXTRA` beyond it: a repair is
 a fast first mode, not a complete search (the joint search is that).  At each
-bound robot k first keeps its own plan's cells (SAT assumptions: only the sides
-and the timing within the cells change, the LP moves it aside), then any cells:
-a conflict is usually passing someone in a shared cell, and a search over all
+bound K robot k first keeps its own plan's cells, started K − K_own samples
+late in its start cell (SAT assumptions: only the sides and the timing within
+the cells change, the LP moves it aside or holds it back), then any cells: a
+conflict is usually passing someone in a shared cell, and a search over all
 cell paths pays an LP refutation for each path its dynamics cannot follow.
 """
 
 from __future__ import annotations
 
-import itertools
+import functools
 import time
 
 import numpy as np
@@ -137,8 +139,14 @@ def in_cells(plan: Plan, graph, robot) -> bool:
 
 
 def own_cells(enc: TeamEncoder, name: str, own: Plan, K: int) -> tuple[int, ...]:
-    """The literals "robot ``name`` is in its own plan's cell" for the samples 0..K (the plan continued)."""
-    return tuple(enc.robot_cell_lit(name, t, own.cells[continued_index(own, t)]) for t in range(K + 1))
+    """The literals "robot ``name`` is in its own plan's cell" for the samples 0..K, the plan started K − K_own late.
+
+    Started late: the robot stays in its start cell for the first ``K − own.horizon`` samples (at a bound below
+    its own plan's, the plan continued), then follows its own plan's cells (continued to K).
+    """
+    late = max(0, K - own.horizon)
+    cells = [own.cells[0] if t < late else own.cells[continued_index(own, t - late)] for t in range(K + 1)]
+    return tuple(enc.robot_cell_lit(name, t, c) for t, c in enumerate(cells))
 
 
 def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, *, check: Formula, spec: str,
@@ -147,7 +155,8 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
     """Robot ``name``'s part planned against the ``pinned`` robots' runs (module docstring): a verified team plan.
 
     ``world``: the team of the pinned robots and ``name``; ``part``: robot ``name``'s conjuncts (``name.r``
-    atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``check``: the formula the team
+    atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``deadline``: when to give up (a
+    ``time.perf_counter()`` instant); ``check``: the formula the team
     plan must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).
     The ``pinned`` plans must be lassos.  None when
     no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
@@ -164,9 +173,9 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
                              world.dim) if world.separation > 0 else None
     fits = in_cells(own, me.graph, world.robots[name])
     lo = first_bound(pinned, own.horizon)
-    pins = 0
     try:
-        with TeamEncoder(lists, part, geometry=geometry) as enc:
+        fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
+        with TeamEncoder(lists, part, geometry=geometry, fixed=fixed) as enc:
             for t, allowed in me.forced.items():
                 for c in set(range(len(me.graph.cells))) - set(allowed):
                     enc.add_clause([-enc.robot_cell_lit(name, t, c)])
@@ -176,9 +185,6 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
                 allowed = [l for l in range(K) if loop_allowed(pinned, K, l)]
                 if not allowed:
                     continue
-                for t, (n, p) in itertools.product(range(pins, K + 1), pinned.items()):
-                    enc.add_clause([enc.robot_cell_lit(n, t, node_of(p, t))])
-                pins = max(pins, K + 1)
                 for l in sorted(set(range(K)) - set(allowed)):
                     enc.add_clause([-enc.loop_lit(K, l)])
                 tally.lemmas += me.store.extend_to(enc.robot(name), K)
