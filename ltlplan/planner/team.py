@@ -1,4 +1,4 @@
-"""A first planner for teams: a mission that splits into one part per robot, planned robot by robot.
+"""The team planner: a mission that splits into one part per robot, planned robot by robot, then jointly.
 
 When the formula is a conjunction ``φ = ⋀_k φ_k`` whose every conjunct reads the
 atoms of one robot only (``i.r``), robot i's part ``φ_i`` (its conjuncts, ``i.r``
@@ -16,15 +16,26 @@ read as ``r``) is a one-robot mission in its own world (``world.view(i)``), and
   a lasso repeats its loop, an end at rest holds still; with loops the team's
   loop starts at ``L = max l_i`` and has the period ``lcm(p_i)``), and the team
   plan is judged by the team verifier (:func:`~ltlplan.verify.team.verify_team_plan`),
-  the separation included.  When no start delay keeps the robots apart, the
-  joint search (:func:`~ltlplan.planner.team_joint.plan_joint`) is tried: its
-  plan, or its proof that none exists (``unsat``, for instance no run of the
-  robots' cells keeps them apart), is the answer; otherwise the answer is
+  the separation included.  Robot by robot (:func:`prioritize`): the fewest
+  start delays that keep it clear of the robots before it (:func:`delays`),
+  else it is planned again against their fixed runs
+  (:func:`~ltlplan.planner.team_repair.repair`); a robot that cannot be
+  repaired goes first in one more pass.  When that fails too, the joint search
+  (:func:`~ltlplan.planner.team_joint.plan_joint`) is tried: its plan, or its
+  proof that none exists (``unsat``), is the answer; otherwise the answer is
   ``unknown`` (``stopped_in "separation"``, with the pair and step in
   ``stats.verification_messages``): the robots planned apart might be kept
   apart by a longer joint search;
-* otherwise (a conjunct mixing robots, a "some robot" atom ``r``, a count) →
-  the joint search decides: :mod:`ltlplan.planner.team_joint`.
+* a mission with "some robot" atoms ``r`` → a robot is named for each
+  (:func:`~ltlplan.planner.team_assign.strengthen`, a stronger mission that
+  splits), planned as above and verified against the mission posed; failing
+  that (never ``unsat``: the stronger mission's proofs are not the mission's),
+  the joint search decides;
+* otherwise (a conjunct mixing robots, a count) → the joint search decides:
+  :mod:`ltlplan.planner.team_joint`.
+
+``stats.team_stage`` says which stage produced a plan (``delays``,
+``repair``, ``joint``; ``assignment+`` first when robots were named).
 
 ``ltlplan.plan`` (:func:`plan`) sends team worlds here and one-robot worlds to
 :func:`~ltlplan.planner.search.plan`.
