@@ -83,7 +83,7 @@ MAX_MESSAGES = 5
 REPAIR_SHARE = 0.6
 #: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
 #: leaves time for the retry in another order and for the joint search).
-ROBOT_SHARE = 0.2
+ROBOT_SHARE = 0.15
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
 #: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.

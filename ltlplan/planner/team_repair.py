@@ -38,7 +38,8 @@ bound with an allowed loop, and go :data:`REPAIR_EXTRA` beyond it: a repair is
 a fast first mode, not a complete search (the joint search is that).  At each
 bound K robot k first keeps its own plan's cells, started K − K_own samples
 late in its start cell (SAT assumptions: only the sides and the timing within
-the cells change, the LP moves it aside or holds it back), then any cells: a
+the cells change, the LP moves it aside or holds it back), and only when no
+bound allows that, any cells: a
 conflict is usually passing someone in a shared cell, and a search over all
 cell paths pays an LP refutation for each path its dynamics cannot follow.
 """
@@ -156,10 +157,9 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
 
     ``world``: the team of the pinned robots and ``name``; ``part``: robot ``name``'s conjuncts (``name.r``
     atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``deadline``: when to give up (a
-    ``time.perf_counter()`` instant); ``check``: the formula the team
-    plan must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).
-    The ``pinned`` plans must be lassos.  None when
-    no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
+    ``time.perf_counter()`` instant); ``check``: the formula the team plan must pass (every robot's conjuncts);
+    ``graphs``: a cache of the robots' cell graphs (filled here).  The ``pinned`` plans must be lassos.  None
+    when no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
     """
     graphs = {} if graphs is None else graphs
     if name not in graphs:
@@ -179,22 +179,25 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
             for t, allowed in me.forced.items():
                 for c in set(range(len(me.graph.cells))) - set(allowed):
                     enc.add_clause([-enc.robot_cell_lit(name, t, c)])
-            for K in range(lo, lo + REPAIR_EXTRA + 1):
-                if time.perf_counter() > deadline:
-                    return None
-                allowed = [l for l in range(K) if loop_allowed(pinned, K, l)]
-                if not allowed:
-                    continue
-                for l in sorted(set(range(K)) - set(allowed)):
-                    enc.add_clause([-enc.loop_lit(K, l)])
-                tally.lemmas += me.store.extend_to(enc.robot(name), K)
-                runs = {n: continued(p, world.robots[n], K) for n, p in pinned.items()}
-                # robot name's own cells first (only the sides and the timing in them change), then any cells
-                tries = ((own_cells(enc, name, own, K), ()) if fits else ((),))
-                for assumptions in tries:
+            closed: set[int] = set()
+            # robot name's own cells (started late) at every bound first: only the sides and the timing in
+            # them change; then any cells, each bound again
+            for own_first in ((True, False) if fits else (False,)):
+                for K in range(lo, lo + REPAIR_EXTRA + 1):
+                    if time.perf_counter() > deadline:
+                        return None
+                    allowed = [l for l in range(K) if loop_allowed(pinned, K, l)]
+                    if not allowed:
+                        continue
+                    if K not in closed:
+                        for l in sorted(set(range(K)) - set(allowed)):
+                            enc.add_clause([-enc.loop_lit(K, l)])
+                        closed.add(K)
+                    tally.lemmas += me.store.extend_to(enc.robot(name), K)
+                    runs = {n: continued(p, world.robots[n], K) for n, p in pinned.items()}
                     plan = decide(world, {name: me}, enc, check, K, tally, spec=spec, semantics="ltl",
                                   samples_only=samples_only, explain_method=explain_method, deadline=deadline,
-                                  pinned=runs, assumptions=assumptions)
+                                  pinned=runs, assumptions=own_cells(enc, name, own, K) if own_first else ())
                     if plan is not None:
                         return plan
     except (TimeLimitReached, SolverError):
