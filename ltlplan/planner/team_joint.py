@@ -421,6 +421,8 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
         if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
             return answer(UNSAT, 0, reason=UNSAT_SEPARATION)
         limit = DEFAULT_MAX_HORIZON if max_horizon is None else int(max_horizon)
+        if time.perf_counter() > deadline:  # the setup of a large team took the time: no encoder to build
+            raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
         with encoder(world, robots, formula, deadline=deadline) as enc:
             for K in range(1, limit + 1):
                 for n, r in robots.items():
