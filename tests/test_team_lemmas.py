@@ -112,12 +112,12 @@ def test_every_separation_lemma_names_an_infeasible_system(monkeypatch):
     seen = []
     lemma = team_joint.separation_lemma
 
-    def spy(robots, enc, cand, w):
+    def spy(robots, enc, cand, w, **options):
         added = []
         add = enc.add_clause
         monkeypatch.setattr(enc, "add_clause", lambda lits, **kw: (added.append(list(lits)), add(lits, **kw)))
         try:
-            return lemma(robots, enc, cand, w)
+            return lemma(robots, enc, cand, w, **options)
         finally:
             monkeypatch.setattr(enc, "add_clause", add)
             seen.append((robots, enc, cand, added))

@@ -8,7 +8,8 @@ from hypothesis import given, settings, strategies as st
 
 import ltlplan
 from ltlplan.plans import TeamPlan
-from ltlplan.planner.team import combine, conjuncts, own_part, schedule, split
+from ltlplan.planner.team import conjuncts, own_part, split
+from ltlplan.planner.team_priorities import combine, schedule
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import parse
 from tests.test_verify_team import part, single, team_world

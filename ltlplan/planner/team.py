@@ -12,12 +12,12 @@ read as ``r``) is a one-robot mission in its own world (``world.view(i)``), and
   ``X`` the team letter switches once a step, so no letter is inserted; and
   the team only adds constraints: separation), so the proof for one robot is a
   proof for the team;
-* every part is ``sat`` → the parts are put on one horizon (:func:`combine`:
+* every part is ``sat`` → the parts are put on one horizon (:func:`~ltlplan.planner.team_priorities.combine`:
   a lasso repeats its loop, an end at rest holds still; with loops the team's
   loop starts at ``L = max l_i`` and has the period ``lcm(p_i)``), and the team
   plan is judged by the team verifier (:func:`~ltlplan.verify.team.verify_team_plan`),
-  the separation included.  Robot by robot (:func:`prioritize`): the fewest
-  start delays that keep it clear of the robots before it (:func:`delays`),
+  the separation included.  Robot by robot (:func:`~ltlplan.planner.team_priorities.prioritize`): the fewest
+  start delays that keep it clear of the robots before it (:func:`~ltlplan.planner.team_priorities.delays`),
   else it is planned again against their fixed runs
   (:func:`~ltlplan.planner.team_repair.repair`); a robot that cannot be
   repaired goes first in one more pass.  When that fails too, the joint search
@@ -44,12 +44,10 @@ read as ``r``) is a one-robot mission in its own world (``world.view(i)``), and
 from __future__ import annotations
 
 import functools
-import math
 import os
 import time
 from dataclasses import replace
 
-import numpy as np
 
 
 from ltlplan import verify
@@ -62,34 +60,21 @@ from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
 from ltlplan.planner.team_joint import plan_joint
 from ltlplan.planner.team_assign import strengthen
+from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.planner.team_joint import Tally
-from ltlplan.planner.team_repair import repair
-from ltlplan.planner.team_runs import continued, continued_index, delayed, hold_input, settled
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import And, Atom, Constant, Formula
 from ltlplan.spec.headers import resolve_semantics
 from ltlplan.spec.transform import substitute
-from ltlplan.world import World
 from ltlplan.world.fingerprint import fingerprint
 
-#: The longest team horizon the combination writes out (a lasso's period is the lcm of the robots' periods).
-MAX_TEAM_HORIZON = 20_000
-#: The most steps a robot is started late to keep clear of the robots before it (:func:`schedule`).
-MAX_DELAY = 12
 #: The most violations kept in a team run's stats.
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
 REPAIR_SHARE = 0.6
-#: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
-#: leaves time for the retry in another order and for the joint search).
-ROBOT_SHARE = 0.15
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
-#: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
-SAMPLE_SLACK = 0.99
-#: How a violation list says that the deadline stopped the scheduling.
-TIME_LIMIT = "the time limit ran out"
 #: The stats counters a team run sums over its robots' runs.
 _SUMMED = ("iterations", "sat_calls", "lp_calls", "clauses_learned", "time_abstraction_s", "time_automaton_s",
            "time_sat_s", "time_lp_s")
@@ -144,7 +129,8 @@ def own_part(conjs, name: str, world) -> Formula:
 def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: int = MAX_DELAY, **options) -> TeamPlan:
     """Plan a team mission (module docstring); ``options`` are ``plan``'s.
 
-    ``max_delay``: the most steps a robot may start late to keep clear of the robots before it (:func:`schedule`).
+    ``max_delay``: the most steps a robot may start late to keep clear of the robots before it
+    (:func:`~ltlplan.planner.team_priorities.delays`).
     """
     started = time.perf_counter()
     formula = parse(spec) if isinstance(spec, str) else spec
@@ -171,7 +157,7 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
 
 def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, budget: Budget, started: float,
                 max_delay: int, options: dict, strengthened: bool) -> TeamPlan:
-    """Each robot's part planned alone, then delays and repair (:func:`prioritize`), then the joint search.
+    """Each robot's part planned alone, then delays and repair (``team_priorities.prioritize``), then the joint search.
 
     ``strengthened``: ``parts`` split a mission stronger than ``formula`` (:func:`~ltlplan.planner.team_assign.strengthen`):
     no ``unsat`` from it (an ``unknown`` instead), no joint search here (the caller runs it on ``formula``), and
@@ -227,191 +213,6 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                    verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
                    team_stage="repair" if repaired else "delays")
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
-
-
-def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str,
-               free_end: bool, samples_only: bool, max_delay: int, deadline: float, tally: Tally,
-               explain_method: str = DEFAULT_EXPLAIN.value) -> tuple[TeamPlan | None, list[str], tuple[str, ...]]:
-    """The robots' plans kept apart by priorities: a verified team plan, the violations met, the robots repaired.
-
-    Robot by robot in the world's order: the fewest start delays that keep it clear of the robots before it
-    (:func:`schedule`'s rule); when none does, :func:`~ltlplan.planner.team_repair.repair` plans it again
-    against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
-    robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
-    others yield to it).  Every stage stops at ``deadline``; one robot's repair at :data:`ROBOT_SHARE` of the
-    time left.
-    """
-    can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
-    failures: list[str] = []
-    graphs: dict = {}
-    order = list(plans)
-    for _ in range(2):
-        team, repaired, stuck = _pass(order, plans, parts, world, failures, graphs, can_repair=can_repair,
-                                      spec=spec, semantics=semantics, free_end=free_end, samples_only=samples_only,
-                                      max_delay=max_delay, deadline=deadline, tally=tally,
-                                      explain_method=explain_method)
-        if team is not None:
-            return replace(team, robots={n: team.robots[n] for n in world.robots}), failures, repaired
-        if not can_repair or stuck is None or stuck == order[0]:
-            break
-        order = [stuck] + [n for n in order if n != stuck]
-    return None, failures, ()
-
-
-def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_repair: bool, spec: str,
-          semantics: str, free_end: bool, samples_only: bool, max_delay: int, deadline: float, tally: Tally,
-          explain_method: str) -> tuple[TeamPlan | None, tuple[str, ...], str | None]:
-    """One prioritized pass in ``order``: the team plan, the robots repaired, and the robot that failed (if any).
-
-    The failed robot is None when the deadline stopped the pass.
-    """
-    chosen: dict[str, Plan] = {}
-    repaired: list[str] = []
-    team = None
-    for k, name in enumerate(order):
-        sub = _sub_world(world, order[: k + 1])
-        check = conjunction([c for n in order[: k + 1] for c in parts[n]])
-        question = dict(spec=spec, semantics=semantics, free_end=free_end, samples_only=samples_only)
-        team, trial = delays(chosen, name, plans[name], sub, check, max_delay=max_delay if k else 0,
-                             deadline=deadline, failures=failures, **question)
-        if team is not None:
-            chosen[name] = trial
-            continue
-        if can_repair and k and time.perf_counter() < deadline:
-            now = time.perf_counter()
-            team = repair(sub, name, conjunction(parts[name]), {n: settled(p) for n, p in chosen.items()},
-                          plans[name], check=check, spec=spec, samples_only=samples_only,
-                          explain_method=explain_method, deadline=now + ROBOT_SHARE * (deadline - now),
-                          tally=tally, graphs=graphs)
-            if team is not None:
-                repaired.append(name)
-                chosen = dict(team.robots)
-                continue
-            failures.append(f"separation: robot {name!r} could not be planned again around "
-                            f"{', '.join(map(repr, chosen))}")
-        return None, tuple(repaired), name if time.perf_counter() < deadline else None
-    return team, tuple(repaired), None
-
-
-def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula, *, spec: str, semantics: str,
-           free_end: bool, samples_only: bool, max_delay: int, deadline: float,
-           failures: list[str]) -> tuple[TeamPlan | None, Plan | None]:
-    """Robot ``name``'s ``plan`` started 0..``max_delay`` steps late beside the ``chosen`` plans: the first that passes.
-
-    Each try is the team of ``chosen`` and the delayed plan on one horizon (:func:`combine`) judged by
-    :func:`verify_team_plan` against ``check`` in ``world`` (only when the robot can hold x0 is it delayed).
-    Returns the verified team plan and the delayed plan, or (None, None); the violations go to ``failures``.
-    """
-    robot = world.robots[name]
-    tries = range(max_delay + 1) if max_delay and hold_input(robot, robot.x0) is not None else range(1)
-    for delay in tries:
-        if time.perf_counter() > deadline:
-            failures.append(f"{TIME_LIMIT} scheduling robot {name!r}")
-            return None, None
-        trial = delayed(plan, robot, delay)
-        team, why = combine({**chosen, name: trial}, world, spec=spec, semantics=semantics, free_end=free_end)
-        if team is None:
-            failures.append(why)
-            continue
-        close = too_close_at_samples(team, world, name)
-        if close is not None:  # the verifier would reject it too: its samples are points of the paths
-            failures.append(close)
-            continue
-        verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
-                                   samples_only=samples_only)
-        if verdict.ok:
-            return team, trial
-        failures.append(verdict.violation)
-    return None, None
-
-
-def too_close_at_samples(team: TeamPlan, world, name: str) -> str | None:
-    """Why robot ``name`` is clearly too close to another robot at a sample of ``team`` (None if it is not).
-
-    Clearly: closer than :data:`SAMPLE_SLACK` times the separation, well inside the verifier's tolerance, so a
-    plan this rejects the verifier rejects too; a cheap first test of a start delay.
-    """
-    d = world.separation
-    if d <= 0:
-        return None
-    pos = {n: np.asarray(p.states, float)[:, list(world.robots[n].position)] for n, p in team.robots.items()}
-    for other in pos:
-        if other == name:
-            continue
-        gap = np.linalg.norm(pos[name] - pos[other], axis=1)
-        t = int(np.argmin(gap))
-        if gap[t] < SAMPLE_SLACK * d:
-            return (f"separation: robots {other!r} and {name!r} are {gap[t]:.5g} m apart at sample {t}, closer than "
-                    f"the separation {d:g} m")
-    return None
-
-
-def schedule(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str = "ltl",
-             free_end: bool = False, samples_only: bool = False, max_delay: int = MAX_DELAY,
-             deadline: float = math.inf) -> tuple[TeamPlan | None, list[str]]:
-    """The robots' plans on one horizon, each robot in turn started up to ``max_delay`` steps late, verified.
-
-    Priorities by time shifts: robot k (in the world's order) waits at x0 for the fewest steps δ_k (only when it can
-    hold x0) that make the team of robots 1..k pass :func:`verify_team_plan` on their conjuncts; the others keep their
-    delays (:func:`delays`).  Returns the verified team plan (None if no delay worked, or at ``deadline``) and the
-    violations met on the way.
-    """
-    names = list(plans)
-    chosen: dict[str, Plan] = {}
-    failures: list[str] = []
-    team = None
-    for k, name in enumerate(names):
-        check = conjunction([c for n in names[: k + 1] for c in parts[n]])
-        team, trial = delays(chosen, name, plans[name], _sub_world(world, names[: k + 1]), check, spec=spec,
-                             semantics=semantics, free_end=free_end, samples_only=samples_only,
-                             max_delay=max_delay if k else 0, deadline=deadline, failures=failures)
-        if team is None:
-            return None, failures
-        chosen[name] = trial
-    return replace(team, spec=spec), failures
-
-
-def _sub_world(world, names):
-    """``world`` with the robots ``names`` only (and no team atoms: the split missions read none)."""
-    if len(names) == len(world.robots):
-        return world
-    return World(dim=world.dim, workspace=world.workspace, obstacles=world.obstacles, regions=world.regions,
-                 source=world.source, description=world.description, robots={n: world.robots[n] for n in names},
-                 separation=world.separation)
-
-
-def combine(plans: dict[str, Plan], world, *, spec: str, semantics: str,
-            free_end: bool) -> tuple[TeamPlan | None, str | None]:
-    """The robots' sat plans on one horizon, or None and why not (a horizon beyond :data:`MAX_TEAM_HORIZON`).
-
-    Each robot's run continues after its samples as its plan says: a lasso repeats steps ``l..K-1``; a run without
-    a loop holds its last state (with :func:`hold_input`; a free end that cannot be held is not continued).  Without loops the team horizon is ``max K_i``; with one, the team's loop
-    starts at ``L = max(l_i, and K_j of the robots without one)`` and its period is ``lcm(p_i)``.
-    """
-    loops = {n: p.loop for n, p in plans.items() if p.loop is not None}
-    if not loops:
-        K, L = max(p.horizon for p in plans.values()), None
-    else:
-        L = max([loops[n] if n in loops else p.horizon for n, p in plans.items()])
-        period = math.lcm(*(p.horizon - p.loop for p in plans.values() if p.loop is not None))
-        K = L + period
-    if K > MAX_TEAM_HORIZON:
-        return None, (f"the robots' plans combine into {K} steps, beyond the limit {MAX_TEAM_HORIZON} (the lcm of "
-                      "their loops' periods)")
-    end = "free" if free_end else STAY
-    parts = {}
-    for name, p in plans.items():
-        robot = world.robots[name]
-        X, U = continued(p, robot, K)
-        if X is None:
-            return None, f"robot {name!r}'s run ends at step {p.horizon} in a state it cannot hold, and the team's runs {K} steps"
-        labels = tuple(world.labels_at(x[list(robot.position)]) for x in X)
-        cells = tuple(continued_index(p, t) for t in range(K + 1))
-        parts[name] = replace(p, spec=spec, horizon=K, loop=L, states=X, inputs=U,
-                              cells=tuple(p.cells[c] for c in cells), labels=labels, end=end,
-                              file_times=None, world_fingerprint=None,
-                              extra={k: v for k, v in p.extra.items() if k != "unicycle"})
-    return TeamPlan(status=SAT, spec=spec, horizon=K, robots=parts, loop=L, semantics=semantics, end=end), None
 
 
 def _stats(plans: dict[str, Plan], started: float, *, free_end: bool, verify_s: float = 0.0,
