@@ -10,8 +10,9 @@ and solver, the status, the bound K, the wall time, the LP and SAT calls.  The s
 * ``prioritized`` — the decoupled baseline built from our single-robot planner: each robot's part
   planned alone by ``search.plan`` in its own world, then robot k (in the world's order) started at
   x0 up to 12 steps late, the fewest steps that keep it clear of robots 1..k-1 (checked by the team
-  verifier; :func:`ltlplan.planner.team.plan_team`).  The earlier robots' positions are not
-  constraints of robot k's plan: only its start is shifted.  For coverage the stations are assigned
+  verifier; :func:`ltlplan.planner.team_priorities.schedule`).  The earlier robots' positions are not
+  constraints of robot k's plan: only its start is shifted (``plan_team``'s repair and joint search are
+  not used).  For coverage the stations are assigned
   round-robin first (station s_j to robot r_(j mod N), ``G F rj.sj``), and the team plan is then
   checked against the original mission by the team verifier;
 * ``milp`` — the one-shot big-M MILP for teams (:mod:`benchmarks.peers.team_milp`), for the
@@ -83,19 +84,43 @@ def assigned(sc: Scenario) -> str:
 
 
 def run_prioritized(sc: Scenario, *, timeout: float) -> dict:
-    """The decoupled baseline (module docstring): per-robot plans, then start delays, checked on the real mission."""
-    from ltlplan.planner.team import plan_team
+    """The decoupled baseline (module docstring): per-robot plans, then start delays, checked on the real mission.
+
+    Built here from the library's pieces, so it stays the simplest decoupled planner whatever ``plan_team`` adds:
+    ``search.plan`` on each robot's part in its own world, then
+    :func:`~ltlplan.planner.team_priorities.schedule` (start delays only), verified against the scenario's mission.
+    """
+    from ltlplan.planner import search
+    from ltlplan.planner.team import own_part, split
+    from ltlplan.planner.team_priorities import schedule
+    from ltlplan.spec import parse
     from ltlplan.verify.team import verify_team_plan
     from ltlplan.world import World
 
     world = World.from_dict(sc.world)
     t = time.perf_counter()
-    result = plan_team(world, assigned(sc), timeout=timeout)
-    rec = _stats(result)
-    if result.found and assigned(sc) != sc.formula:
-        verdict = verify_team_plan(result, world, sc.formula)
-        rec["status"] = "sat" if verdict.ok else "rejected"
-        rec["violation"] = verdict.violation
+    deadline = t + timeout
+    parts, _ = split(parse(assigned(sc)), world)
+    rec = {"status": "unknown", "horizon": 0, "loop": None, "lp_calls": 0, "sat_calls": 0, "stopped_in": None,
+           "verification_failures": 0}
+    plans = {}
+    for name, conjs in parts.items():
+        result = search.plan(world.view(name), own_part(conjs, name, world),
+                             timeout=max(0.01, deadline - time.perf_counter()))
+        rec["lp_calls"] += int(result.stats.lp_calls)
+        rec["sat_calls"] += int(result.stats.sat_calls)
+        if not result.found:
+            rec.update(status=result.status.value, stopped_in=f"robot {name}: {result.stats.stopped_in}")
+            return dict(rec, wall_s=time.perf_counter() - t)
+        plans[name] = result
+    team, failures = schedule(plans, parts, world, spec=sc.formula, deadline=deadline)
+    rec["verification_failures"] = len(failures)
+    if team is None:
+        stopped = "time" if time.perf_counter() > deadline else "separation"
+        return dict(rec, stopped_in=stopped, wall_s=time.perf_counter() - t)
+    verdict = verify_team_plan(team, world, sc.formula)
+    rec.update(status="sat" if verdict.ok else "rejected", horizon=int(team.horizon), loop=team.loop,
+               violation=verdict.violation)
     return dict(rec, wall_s=time.perf_counter() - t)
 
 
@@ -179,7 +204,8 @@ def _cell(rec: dict | None) -> str:
         return "—"
     k = "" if rec.get("horizon") in (None, 0) or rec["status"] != "sat" else f" K={rec['horizon']}"
     extra = f", {rec['stopped_in']}" if rec.get("stopped_in") and rec["status"] != "sat" else ""
-    return f"{rec['status']}{k}{extra}, {rec['wall_s']:.1f} s"
+    stage = f" ({rec['team_stage']})" if rec.get("team_stage") and rec["status"] == "sat" else ""
+    return f"{rec['status']}{k}{extra}, {rec['wall_s']:.1f} s{stage}"
 
 
 def _index(results: dict) -> dict:
