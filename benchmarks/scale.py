@@ -215,6 +215,11 @@ def render(result: dict) -> str:
     head = (f"Run {meta['started']} on {meta['cpus']} CPUs (commit {meta.get('git') or 'unknown'}), time limit "
             f"{meta['timeout']:g} s a point, load average (1, 5, 15 min) {load}; each point one `ltlplan.plan` "
             "in a child process, one run.")
+    return _tables(head, rows)
+
+
+def _tables(head: str, rows: list[dict]) -> str:
+    """``head``, the targets and one table per curve measured."""
     parts = [head, "", render_targets(rows)]
     for curve in CURVES:
         mine = [r for r in rows if r.get("curve") == curve]
@@ -233,12 +238,7 @@ def render_suite(results: dict) -> str | None:
     text = (f"Load average (1, 5, 15 min) {'?' if not start else ', '.join(f'{v:.2f}' for v in start)} at the "
             f"start of the run, {'?' if not end else ', '.join(f'{v:.2f}' for v in end)} at the end; each point one "
             "`ltlplan.plan` in a child process, one run.")
-    parts = [text, "", render_targets(rows)]
-    for curve in CURVES:
-        mine = [r for r in rows if r.get("curve") == curve]
-        if mine:
-            parts += ["", render_curve(curve, mine)]
-    return "\n".join(parts)
+    return _tables(text, rows)
 
 
 def write_figure(rows: list[dict], path) -> str | None:
