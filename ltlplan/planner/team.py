@@ -58,7 +58,7 @@ from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Plan, TeamPlan
 from ltlplan.plans.inputs import as_mission, as_world
 from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
-from ltlplan.planner.team_joint import plan_joint
+from ltlplan.planner.team_joint import plan_joint, proven_unsat
 from ltlplan.planner.team_assign import strengthen
 from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.planner.team_joint import Tally
@@ -73,6 +73,8 @@ from ltlplan.world.fingerprint import fingerprint
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
 REPAIR_SHARE = 0.6
+#: The share of the time left the team proofs may take before the repair (:func:`_plan_parts`).
+PROOF_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
 #: The stats counters a team run sums over its robots' runs.
@@ -183,9 +185,16 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                        f"(stopped in {result.stats.stopped_in or 'a proof of the stronger mission'})")
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
+    joint_after = not strengthened
+    if joint_after and world.separation > 0 and semantics == "ltl" and not free_end:
+        # the team proofs cost a fraction of a second and decline large worlds at once; the repair they may
+        # spare (robot by robot, bound by bound) is the run's longest stage when no plan exists
+        reason = proven_unsat(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE))
+        if reason is not None:
+            return _answer(UNSAT, text, 0, plans, started, semantics=semantics, free_end=free_end, world_fp=fp,
+                           unsat_reason=reason)
     checked = time.perf_counter()
     tally = Tally()
-    joint_after = not strengthened
     team, failures, repaired = prioritize(
         plans, parts, world, spec=text, semantics=semantics, free_end=free_end, samples_only=samples_only,
         max_delay=max_delay, deadline=budget.share(REPAIR_SHARE) if joint_after else budget.deadline, tally=tally,

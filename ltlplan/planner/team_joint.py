@@ -145,6 +145,22 @@ def graph_proof(world, robots: dict[str, RobotSetup], formula: Formula, *, sampl
         return None
 
 
+def proof(world, robots: dict[str, RobotSetup], formula: Formula, *, samples_only: bool,
+          deadline: float) -> str | None:
+    """Why no team plan exists — the product of the proof graphs, then the separation-aware product — or None."""
+    if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
+        return UNSAT_TEAM_GRAPH
+    if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
+        return UNSAT_SEPARATION
+    return None
+
+
+def proven_unsat(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
+    """:func:`proof` with the robots' own setups: a cheap question a planner asks before a long search."""
+    robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
+    return proof(world, robots, formula, samples_only=samples_only, deadline=deadline)
+
+
 def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline: float | None = None) -> TeamEncoder:
     """The team's :class:`~ltlplan.discrete.team.TeamEncoder`: cells, counts, separation geometry, forced steps.
 
@@ -416,10 +432,9 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
                       messages=("the joint team planner plans infinite runs (semantics ltl, no free end) only",))
     robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
     try:
-        if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
-            return answer(UNSAT, 0, reason=UNSAT_TEAM_GRAPH)
-        if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
-            return answer(UNSAT, 0, reason=UNSAT_SEPARATION)
+        reason = proof(world, robots, formula, samples_only=samples_only, deadline=deadline)
+        if reason is not None:
+            return answer(UNSAT, 0, reason=reason)
         limit = DEFAULT_MAX_HORIZON if max_horizon is None else int(max_horizon)
         if time.perf_counter() > deadline:  # the setup of a large team took the time: no encoder to build
             raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
