@@ -257,3 +257,19 @@ def test_over_the_deadline_or_without_a_separation_nothing_is_claimed():
     free = World.from_dict(doc)
     formula, robots = _robots(free, SWAP)
     assert separation_proof(free, robots, formula, samples_only=False, deadline=time.perf_counter() + 60) is None
+
+
+def test_the_early_separation_question_never_raises_and_claims_only_the_separation():
+    """``separation_refutes`` (asked before the repair) names the separation for the corridor; at a passed
+    deadline it gives no claim instead of an error."""
+    from ltlplan.planner.team_joint import separation_refutes
+    from ltlplan.planner.team_proof import UNSAT_SEPARATION
+    from ltlplan.spec import parse as parse_spec
+    from ltlplan.world import load_world as load
+
+    teams = Path(__file__).resolve().parent.parent / "specs" / "teams"
+    world = load(teams / "corridor.json")
+    formula = parse_spec((teams / "swap_corridor.ltl").read_text())
+    assert separation_refutes(world, formula, samples_only=False, deadline=time.perf_counter() + 30) == UNSAT_SEPARATION
+    assert separation_refutes(world, formula, samples_only=False, deadline=time.perf_counter() - 1) is None
+    assert separation_refutes(world, formula, samples_only=True, deadline=time.perf_counter() + 30) is None

@@ -58,7 +58,7 @@ from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Plan, TeamPlan
 from ltlplan.plans.inputs import as_mission, as_world
 from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
-from ltlplan.planner.team_joint import plan_joint, proven_unsat
+from ltlplan.planner.team_joint import plan_joint, separation_refutes
 from ltlplan.planner.team_assign import strengthen
 from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.planner.team_joint import Tally
@@ -73,7 +73,7 @@ from ltlplan.world.fingerprint import fingerprint
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
 REPAIR_SHARE = 0.6
-#: The share of the time left the team proofs may take before the repair (:func:`_plan_parts`).
+#: The share of the time left the separation proof may take before the repair (:func:`_plan_parts`).
 PROOF_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
@@ -187,9 +187,9 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
     joint_after = not strengthened
     if joint_after and world.separation > 0 and semantics == "ltl" and not free_end:
-        # the team proofs cost a fraction of a second and decline large worlds at once; the repair they may
-        # spare (robot by robot, bound by bound) is the run's longest stage when no plan exists
-        reason = proven_unsat(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE))
+        # the separation proof costs a fraction of a second and declines large worlds and teams at once; the
+        # repair it may spare (robot by robot, bound by bound) is the run's longest stage when no plan exists
+        reason = separation_refutes(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE))
         if reason is not None:
             return _answer(UNSAT, text, 0, plans, started, semantics=semantics, free_end=free_end, world_fp=fp,
                            unsat_reason=reason)

@@ -60,7 +60,7 @@ from ltlplan.errors import SizeLimitReached, SolverError, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner.emptiness import letters_of, proof_graph
 from ltlplan.planner.lemmas import LemmaStore
-from ltlplan.planner.team_proof import UNSAT_SEPARATION, separation_proof
+from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, PlanStats, TeamPlan
 from ltlplan.planner.start import drift, forced_cells, initial_cells
 from ltlplan.verify import verify_team_plan
@@ -155,10 +155,21 @@ def proof(world, robots: dict[str, RobotSetup], formula: Formula, *, samples_onl
     return None
 
 
-def proven_unsat(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
-    """:func:`proof` with the robots' own setups: a cheap question a planner asks before a long search."""
-    robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
-    return proof(world, robots, formula, samples_only=samples_only, deadline=deadline)
+def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
+    """Why a split mission has no team plan when each robot's part alone has one — the separation — or None.
+
+    Only the separation-aware product can refute it: each part's own run, all of them side by side, is a run of
+    the product of the proof graphs.  Cheap before a long search: the proof declines at once a team too large
+    for it (:data:`~ltlplan.planner.team_proof.MAX_STATES`) and gives no claim at ``deadline``.
+    """
+    if world.separation <= 0 or samples_only or 3 ** len(world.robots) > MAX_STATES:
+        return None
+    try:
+        robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
+        return UNSAT_SEPARATION if separation_proof(world, robots, formula, samples_only=samples_only,
+                                                    deadline=deadline) else None
+    except (TimeLimitReached, SizeLimitReached):
+        return None
 
 
 def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline: float | None = None) -> TeamEncoder:
