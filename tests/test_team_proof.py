@@ -262,7 +262,7 @@ def test_over_the_deadline_or_without_a_separation_nothing_is_claimed():
 def test_the_early_separation_question_never_raises_and_claims_only_the_separation():
     """``separation_refutes`` (asked before the repair) names the separation for the corridor; at a passed
     deadline it gives no claim instead of an error."""
-    from ltlplan.planner.team_joint import separation_refutes
+    from ltlplan.planner.team import separation_refutes
     from ltlplan.planner.team_proof import UNSAT_SEPARATION
     from ltlplan.spec import parse as parse_spec
     from ltlplan.world import load_world as load

@@ -51,6 +51,7 @@ from dataclasses import replace
 
 
 from ltlplan import verify
+from ltlplan.errors import SizeLimitReached, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner import search
 from ltlplan.planner.budget import Budget
@@ -58,7 +59,8 @@ from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Plan, TeamPlan
 from ltlplan.plans.inputs import as_mission, as_world
 from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
-from ltlplan.planner.team_joint import plan_joint, separation_refutes
+from ltlplan.planner.team_joint import plan_joint, setup
+from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
 from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.planner.team_joint import Tally
@@ -222,6 +224,23 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                    verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
                    team_stage="repair" if repaired else "delays")
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
+
+
+def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
+    """Why a split mission has no team plan when each robot's part alone has one — the separation — or None.
+
+    Only the separation-aware product can refute it: each part's own run, all of them side by side, is a run of
+    the product of the proof graphs.  Cheap before a long search: the proof declines at once a team too large
+    for it (:data:`~ltlplan.planner.team_proof.MAX_STATES`) and gives no claim at ``deadline``.
+    """
+    if world.separation <= 0 or samples_only or 3 ** len(world.robots) > MAX_STATES:
+        return None
+    try:
+        robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
+        return UNSAT_SEPARATION if separation_proof(world, robots, formula, samples_only=samples_only,
+                                                    deadline=deadline) else None
+    except (TimeLimitReached, SizeLimitReached):
+        return None
 
 
 def _stats(plans: dict[str, Plan], started: float, *, free_end: bool, verify_s: float = 0.0,

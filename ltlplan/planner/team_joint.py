@@ -60,7 +60,7 @@ from ltlplan.errors import SizeLimitReached, SolverError, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner.emptiness import letters_of, proof_graph
 from ltlplan.planner.lemmas import LemmaStore
-from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
+from ltlplan.planner.team_proof import UNSAT_SEPARATION, separation_proof
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, PlanStats, TeamPlan
 from ltlplan.planner.start import drift, forced_cells, initial_cells
 from ltlplan.verify import verify_team_plan
@@ -142,33 +142,6 @@ def graph_proof(world, robots: dict[str, RobotSetup], formula: Formula, *, sampl
     try:
         return graph_satisfiable(adjacency, labels, initial, formula, deadline=deadline) is None
     except SizeLimitReached:
-        return None
-
-
-def proof(world, robots: dict[str, RobotSetup], formula: Formula, *, samples_only: bool,
-          deadline: float) -> str | None:
-    """Why no team plan exists — the product of the proof graphs, then the separation-aware product — or None."""
-    if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
-        return UNSAT_TEAM_GRAPH
-    if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
-        return UNSAT_SEPARATION
-    return None
-
-
-def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
-    """Why a split mission has no team plan when each robot's part alone has one — the separation — or None.
-
-    Only the separation-aware product can refute it: each part's own run, all of them side by side, is a run of
-    the product of the proof graphs.  Cheap before a long search: the proof declines at once a team too large
-    for it (:data:`~ltlplan.planner.team_proof.MAX_STATES`) and gives no claim at ``deadline``.
-    """
-    if world.separation <= 0 or samples_only or 3 ** len(world.robots) > MAX_STATES:
-        return None
-    try:
-        robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
-        return UNSAT_SEPARATION if separation_proof(world, robots, formula, samples_only=samples_only,
-                                                    deadline=deadline) else None
-    except (TimeLimitReached, SizeLimitReached):
         return None
 
 
@@ -443,9 +416,10 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
                       messages=("the joint team planner plans infinite runs (semantics ltl, no free end) only",))
     robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
     try:
-        reason = proof(world, robots, formula, samples_only=samples_only, deadline=deadline)
-        if reason is not None:
-            return answer(UNSAT, 0, reason=reason)
+        if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
+            return answer(UNSAT, 0, reason=UNSAT_TEAM_GRAPH)
+        if separation_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
+            return answer(UNSAT, 0, reason=UNSAT_SEPARATION)
         limit = DEFAULT_MAX_HORIZON if max_horizon is None else int(max_horizon)
         if time.perf_counter() > deadline:  # the setup of a large team took the time: no encoder to build
             raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
