@@ -81,7 +81,7 @@ def test_the_problem_codes_label_rows_only_with_a_label_margin_and_keeps_the_sup
     extra = robust.label_extra(A, codes)
     assert np.allclose(extra, [0.3 - robust.margin, 0.1 - robust.margin, 0.0])  # h(a) = Σ|a_i| w_i on unit rows
     assert np.allclose(labels.along(A), [0.3, 0.1, (3 * 0.3 + 4 * 0.1) / 5])
-    assert labels.bound == pytest.approx(np.hypot(0.3, 0.1)) and np.all(labels.along(A) <= labels.bound + 1e-12)
-    assert not plain.label_extra(A, codes).any()
+    assert np.all(labels.along(A) <= np.hypot(0.3, 0.1) + 1e-12)  # at most ‖widths‖₂ along any unit normal
+    assert plain.label_extra(A, codes) is None  # without labels no row keeps more than the margin
     with pytest.raises(ValueError, match="non-negative"):
         LabelMargin((0.1, -1.0))

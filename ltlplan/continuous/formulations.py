@@ -96,6 +96,13 @@ def _position_blocks(problem: ContinuousProblem, cells, start: int):
             yield t, ARC, t + 1, ("arc", a) + key, _Rows(A_rows, ("arc", a), C), b_rows, real
 
 
+def _joined(extras: list, counts) -> np.ndarray | None:
+    """The blocks' label extras as one row vector (a block's None: zeros), or None when no block has one."""
+    if all(e is None for e in extras):
+        return None
+    return np.concatenate([np.zeros(c) if e is None else e for e, c in zip(extras, counts)])
+
+
 def _columns(n: int, m: int, K: int, x_steps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Column metadata: the state blocks at ``x_steps``, then ``u^+_0..u^+_{K-1}``, ``u^-_0..u^-_{K-1}``."""
     xs = np.repeat(np.asarray(x_steps, int), n)
@@ -197,7 +204,7 @@ def _row_powers(session: LpSession, key, rows: _Rows) -> _RowPowers:
 
 def _condensed_blocks(session: LpSession, cells: tuple[int, ...], s: int) -> list[tuple]:
     """The condensed LP's row blocks ``(ops, t, kind, other, lo, hi, real, extra)``: cell and segment rows, then state
-    bounds (``extra``: what a label row keeps beyond the margin)."""
+    bounds (``extra``: what a label row keeps beyond the margin, None where none does)."""
     problem = session.problem
     arrays, K = problem.arrays, len(cells) - 1
     blocks = []
@@ -209,7 +216,7 @@ def _condensed_blocks(session: LpSession, cells: tuple[int, ...], s: int) -> lis
         ops = _powers(session, ("bound",), lambda: np.eye(problem.robot.n)[finite])
         for t in range(s + 1, K + 1):
             blocks.append((ops, t, BOUND, -1, arrays.lower[finite], arrays.upper[finite], np.zeros(len(finite), np.int8),
-                           np.zeros(len(finite))))
+                           None))
     return blocks
 
 
@@ -266,7 +273,7 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
         lo[starts[-2] :] = 0.0
         his.append(np.zeros(n))
         reals.append(np.zeros(n, np.int8))
-        extras.append(np.zeros(n))
+        extras.append(None)
 
     def column(i: int, dtype) -> np.ndarray:
         return np.repeat(np.asarray([x[i] for x in meta], dtype=dtype), reps) if meta else np.zeros(0, dtype)
@@ -285,7 +292,7 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
         lo, np.concatenate(his).astype(float) if his else np.zeros(0),
         col_kind, col_step, col_sign, recover,
         np.concatenate(reals).astype(np.int8) if reals else np.zeros(0, np.int8), tight_steps(problem, K, loop),
-        np.concatenate(extras) if extras else np.zeros(0),
+        _joined(extras, counts),
     )
 
 
@@ -321,7 +328,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
     robot = problem.robot
     n, m, K = robot.n, robot.m, len(cells) - 1
     nx = n * (K + 1)
-    ri, ci, vals, kind, step, other, lo, hi, reals, extras = [], [], [], [], [], [], [], [], [], []
+    ri, ci, vals, kind, step, other, lo, hi, reals, extras, counts = [], [], [], [], [], [], [], [], [], [], []
     nrows = 0
 
     def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None, extra=None):
@@ -335,7 +342,8 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         lo.append(np.broadcast_to(lo_b, count))
         hi.append(np.broadcast_to(hi_b, count))
         reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
-        extras.append(np.zeros(count) if extra is None else extra)
+        extras.append(extra)
+        counts.append(count)
         nrows += count
 
     if K > 0:
@@ -364,5 +372,5 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
         np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
         col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), tight_steps(problem, K, loop),
-        np.concatenate(extras),
+        _joined(extras, counts),
     )

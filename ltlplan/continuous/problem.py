@@ -29,8 +29,8 @@ class LabelMargin:
 
     Along a face with unit normal a the margin is the support of the box of
     half-widths ``widths``: ``h(a) = Σ_i |a_i| widths_i`` (at most
-    ``‖widths‖₂``, :attr:`bound`).  ``outside``: only the side of a face
-    outside a region keeps it (:func:`label_rows`).
+    ``‖widths‖₂``).  ``outside``: only the side of a face outside a region
+    keeps it (:func:`label_rows`).
     """
 
     widths: tuple[float, ...]
@@ -48,10 +48,7 @@ class LabelMargin:
         norms = np.linalg.norm(A, axis=1)
         return np.abs(A) @ np.asarray(self.widths) / np.where(norms > 0, norms, 1.0)
 
-    @property
-    def bound(self) -> float:
-        """The largest margin along any unit normal."""
-        return float(np.linalg.norm(self.widths))
+
 #: The default margin, relative to the workspace's coordinate magnitude (see :func:`default_margin`).
 RELATIVE_MARGIN = 1e-6
 #: Up to this state dimension the sparse formulation is the faster one in the planner loop.
@@ -211,12 +208,17 @@ class ContinuousProblem:
         return cls(robot, LpArrays.of(robot), cells, transitions, tuple(real), samples_only, float(margin), objective,
                    formulation, labels)
 
-    def label_extra(self, A: np.ndarray, real: np.ndarray) -> np.ndarray:
-        """Per row of ``A`` (position rows with codes ``real``): what a :data:`LABEL_ROW` keeps beyond the margin."""
+    def label_extra(self, A: np.ndarray, real: np.ndarray) -> np.ndarray | None:
+        """Per row of ``A`` (position rows with codes ``real``): what a :data:`LABEL_ROW` keeps beyond the margin.
+
+        None without :attr:`labels` (no row keeps more than the margin), so the LP assembly skips it.
+        """
+        if self.labels is None:
+            return None
         real = np.asarray(real)
         out = np.zeros(len(real))
-        if self.labels is not None and np.any(real == LABEL_ROW):
-            on = real == LABEL_ROW
+        on = real == LABEL_ROW
+        if on.any():
             out[on] = np.maximum(0.0, self.labels.along(np.asarray(A)[on]) - self.margin)
         return out
 

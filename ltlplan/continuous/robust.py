@@ -79,11 +79,6 @@ class Tube:
     state_down: np.ndarray
     middle: tuple[np.ndarray, ...] = ()
 
-    @property
-    def margin(self) -> float:
-        """The label margin: the tube box's largest support along a unit normal is at most ``‖h^p‖₂``."""
-        return float(np.linalg.norm(self.position))
-
     def position_steps(self, P: np.ndarray, steps: int) -> np.ndarray:
         """The exact half-widths (steps + 1, w) of the position error box at the samples t = 0..steps."""
         up, down = self.system.support(P, steps), self.system.support(-P, steps)
