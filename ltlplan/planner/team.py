@@ -48,8 +48,6 @@ import os
 import time
 from dataclasses import replace
 
-
-
 from ltlplan import verify
 from ltlplan.errors import SizeLimitReached, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
@@ -59,11 +57,10 @@ from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Plan, TeamPlan
 from ltlplan.plans.inputs import as_mission, as_world
 from ltlplan.plans.inputs import check_formula_atoms as check_atoms
 from ltlplan.plans import PlanStats
-from ltlplan.planner.team_joint import plan_joint, setup
+from ltlplan.planner.team_joint import Tally, plan_joint, setup
 from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
 from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
-from ltlplan.planner.team_joint import Tally
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import And, Atom, Constant, Formula
@@ -139,11 +136,8 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
     started = time.perf_counter()
     formula = parse(spec) if isinstance(spec, str) else spec
     check_atoms(formula, world)
-    semantics = options.get("semantics", "ltl")
-    free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
     budget = Budget.of(timeout, started=started)
-    joint_options = {k: v for k, v in options.items() if k not in ("semantics", "free_end")}
-    parts, why = split(formula, world)
+    parts, _ = split(formula, world)
     if parts is not None:
         return _plan_parts(world, formula, parts, budget=budget, started=started, max_delay=max_delay,
                            options=options, strengthened=False)
@@ -155,8 +149,15 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
         if found.status == SAT:
             return replace(found, stats=replace(found.stats, team_stage=f"assignment+{found.stats.team_stage}"))
     # the mission couples the robots: only the joint search decides it
-    return plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
-                      **joint_options)
+    return _joint(world, formula, budget, options)
+
+
+def _joint(world, formula: Formula, budget: Budget, options: dict) -> TeamPlan:
+    """The joint search with the time left and ``plan``'s ``options`` (an LTLf mission's end is free)."""
+    semantics = options.get("semantics", "ltl")
+    free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
+    rest = {k: v for k, v in options.items() if k not in ("semantics", "free_end")}
+    return plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end, **rest)
 
 
 def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, budget: Budget, started: float,
@@ -188,7 +189,7 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
     joint_after = not strengthened
-    if joint_after and world.separation > 0 and semantics == "ltl" and not free_end:
+    if joint_after and semantics == "ltl" and not free_end:
         # the separation proof costs a fraction of a second and declines large worlds and teams at once; the
         # repair it may spare (robot by robot, bound by bound) is the run's longest stage when no plan exists
         reason = separation_refutes(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE))
@@ -209,8 +210,7 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
             team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
-        joint = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
-                           **{k: v for k, v in options.items() if k not in ("semantics", "free_end")})
+        joint = _joint(world, formula, budget, options)
         if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
