@@ -29,20 +29,12 @@ import math
 import numpy as np
 
 from ltlplan.spec.formula import Always, And, Atom, Binary, Formula, Not, Unary
-from ltlplan.spec.transform import atoms, conjunction, conjuncts, nnf
+from ltlplan.spec.transform import atoms, conjunction, conjuncts, nnf, polarities
 
 
 def positive_plain(f: Formula, regions) -> frozenset[str]:
-    """The plain region atoms (names in ``regions``) with a positive occurrence in the NNF formula ``f``."""
-    if isinstance(f, Atom):
-        return frozenset({f.name}) & frozenset(regions)
-    if isinstance(f, Not):
-        return frozenset()
-    if isinstance(f, Unary):
-        return positive_plain(f.arg, regions)
-    if isinstance(f, Binary):
-        return positive_plain(f.left, regions) | positive_plain(f.right, regions)
-    return frozenset()
+    """The plain region atoms (names in ``regions``) with a positive occurrence in ``f``'s NNF."""
+    return frozenset(a for a, signs in polarities(f).items() if True in signs) & frozenset(regions)
 
 
 def owners(f: Formula, robots) -> frozenset[str]:

@@ -82,9 +82,8 @@ def first_bound(pinned: dict[str, Plan], start: int) -> int:
 
 def node_of(p: Plan, t: int) -> int:
     """The node of :func:`run_graph` that ``p``'s continued run is at on step t (sample K is the loop's node)."""
-    if p.loop is None or t < p.loop:
-        return min(t, p.horizon)
-    return p.loop + (t - p.loop) % (p.horizon - p.loop)
+    i = continued_index(p, t)
+    return p.loop if p.loop is not None and i == p.horizon else i
 
 
 def run_graph(p: Plan, robot) -> tuple[tuple, list[np.ndarray]]:
