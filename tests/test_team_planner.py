@@ -107,3 +107,24 @@ def test_the_public_entry_points_take_teams_and_the_one_robot_search_refuses_the
     assert not ltlplan.verify_plan(team, w, "F bob.b").ok
     with pytest.raises(ValueError, match="team world"):
         search.plan(w, "F alice.b")
+
+
+def test_the_total_time_of_a_joint_answer_counts_the_stages_before_it(monkeypatch):
+    """A "some robot" mission tries the named-robot stage first; the joint search's answer keeps that time."""
+    import time
+    from dataclasses import replace
+    from ltlplan.planner import team
+
+    real, called = team.plan_joint, []
+
+    def joint_reporting_no_time(*args, **kwargs):
+        called.append(time.perf_counter())
+        found = real(*args, **kwargs)
+        return replace(found, stats=replace(found.stats, time_total_s=0.0))
+
+    monkeypatch.setattr(team, "plan_joint", joint_reporting_no_time)
+    before = time.perf_counter()
+    result = ltlplan.plan(WORLD, "F alice.a & G !b", timeout=30)
+    wall = time.perf_counter() - before
+    assert result.status == "unsat" and len(called) == 1
+    assert called[0] - before - 0.005 <= result.stats.time_total_s <= wall + 1e-9  # 5 ms: parsing before the clock

@@ -149,15 +149,19 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
         if found.status == SAT:
             return replace(found, stats=replace(found.stats, team_stage=f"assignment+{found.stats.team_stage}"))
     # the mission couples the robots: only the joint search decides it
-    return _joint(world, formula, budget, options)
+    return _joint(world, formula, budget, options, started=started)
 
 
-def _joint(world, formula: Formula, budget: Budget, options: dict) -> TeamPlan:
-    """The joint search with the time left and ``plan``'s ``options`` (an LTLf mission's end is free)."""
+def _joint(world, formula: Formula, budget: Budget, options: dict, *, started: float) -> TeamPlan:
+    """The joint search with the time left and ``plan``'s ``options`` (an LTLf mission's end is free).
+
+    Its total time counts from ``started``: the stages before it are part of the answer's cost.
+    """
     semantics = options.get("semantics", "ltl")
     free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
     rest = {k: v for k, v in options.items() if k not in ("semantics", "free_end")}
-    return plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end, **rest)
+    found = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end, **rest)
+    return replace(found, stats=replace(found.stats, time_total_s=time.perf_counter() - started))
 
 
 def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, budget: Budget, started: float,
@@ -210,7 +214,7 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
             team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
-        joint = _joint(world, formula, budget, options)
+        joint = _joint(world, formula, budget, options, started=started)
         if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
