@@ -1,7 +1,7 @@
 """The "Scale" curves: plan time against the number of waypoints, the world's size and the state dimension n.
 
 ``python -m benchmarks.scale [--quick] [--curves waypoints polygons boxes n hidden patrol] [--timeout 60]
-[--out scale.json] [--doc docs/benchmarks.md] [--from scale.json]``
+[--peers] [--out scale.json] [--doc docs/benchmarks.md] [--from scale.json]``
 
 Each point is one ``ltlplan.plan(world, spec, timeout=...)`` in a child process
 of its own (its peak resident memory is the point's alone), on the project's
@@ -22,7 +22,9 @@ A curve's table gives status, K, the first plan's time and the total, the LP
 time and calls (the one-LP limit: the total is about calls × seconds per LP),
 the verifier's time and share, the peak memory and the load average when the
 point started; under it the least-squares slope of log(total time) against
-log(size).  :data:`TARGETS` are the issue's targets for these rows, marked met
+log(size).  With ``--peers`` the one-shot MILP and OMPL's KPIECE1 plan the same
+points of the reach curves in the same run (:mod:`benchmarks.scale_peers`), a
+column each.  :data:`TARGETS` are the issue's targets for these rows, marked met
 or not met.  ``--doc`` writes the tables between the ``scale`` markers of the
 document.
 """
@@ -38,6 +40,7 @@ import time
 from dataclasses import dataclass
 
 from benchmarks.sampling import loglog_slope
+from benchmarks.scale_peers import PEER_CURVES, PEERS, measure_peer, peer_cell
 from benchmarks.waypoints import plan_row, run_in_child
 
 #: The points of each curve (the full run).
@@ -96,9 +99,18 @@ def run_point(curve: str, x: int, timeout: float) -> dict:
                         {"curve": curve, "x": x})
 
 
-def run(curves: dict[str, tuple[int, ...]], timeout: float, log=lambda _msg: None) -> dict:
-    """Every point of ``curves``, with the machine's load and the commit: ``{"meta", "rows"}``."""
-    rows = []
+def run_peer(peer: str, curve: str, x: int, timeout: float) -> dict:
+    """:func:`~benchmarks.scale_peers.measure_peer` in a child process."""
+    return run_in_child("benchmarks.scale", ["--child-peer", peer, curve, str(x), "--timeout", str(timeout)],
+                        {"curve": curve, "x": x, "peer": peer})
+
+
+def run(curves: dict[str, tuple[int, ...]], timeout: float, log=lambda _msg: None, *, peers: bool = False) -> dict:
+    """Every point of ``curves``, with the machine's load and the commit: ``{"meta", "rows", "peers"}``.
+
+    ``peers``: the peers plan the points of the reach curves too, each right after ltlplan's point.
+    """
+    rows, peer_rows = [], []
     meta = {"started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "timeout": timeout,
             "load_start": list(os.getloadavg()), "cpus": os.cpu_count(), "git": _git_commit()}
     for curve, xs in curves.items():
@@ -106,8 +118,12 @@ def run(curves: dict[str, tuple[int, ...]], timeout: float, log=lambda _msg: Non
             row = run_point(curve, x, timeout)
             rows.append(row)
             log(f"scale {curve} {x}: {row['status']} K={row.get('K')} in {row.get('wall_s')} s")
+            for peer in PEERS if peers and curve in PEER_CURVES else ():
+                got = run_peer(peer, curve, x, timeout)
+                peer_rows.append(got)
+                log(f"scale {curve} {x} {peer}: {got['status']} K={got.get('K')} in {got.get('wall_s')} s")
     meta["load_end"] = list(os.getloadavg())
-    return {"meta": meta, "rows": rows}
+    return {"meta": meta, "rows": rows, "peers": peer_rows}
 
 
 def _git_commit() -> str | None:
@@ -167,23 +183,26 @@ def _cell(v, fmt="{}") -> str:
     return "" if v is None else fmt.format(v)
 
 
-def render_curve(curve: str, rows: list[dict]) -> str:
-    """The markdown table of one curve and its log-log slope."""
+def render_curve(curve: str, rows: list[dict], peers: list[dict] = ()) -> str:
+    """The markdown table of one curve and its log-log slope; a column per peer run on it (``peers``' rows)."""
     axis, what = AXIS[curve]
+    names = [p for p in PEERS if any(r.get("peer") == p for r in peers)]
     lines = [f"**{what}** (against {axis})", "",
              f"| {axis} | status | K | first plan [s] | total [s] | LP [s] (calls) | s per LP | verify [s] (share) "
-             "| peak RSS [MB] | load |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| peak RSS [MB] | load |" + "".join(f" {p} [s] |" for p in names),
+             "|---|---|---|---|---|---|---|---|---|---|" + "---|" * len(names)]
     for r in rows:
+        extra = "".join(f" {peer_cell(peers, p, r['x'])} |" for p in names)
         if "wall_s" not in r:
-            lines.append(f"| {r['x']} | {r['status']} | | | | | | | | |")
+            lines.append(f"| {r['x']} | {r['status']} | | | | | | | | |{extra}")
             continue
         status = r["status"] + (f" ({r['stopped_in']})" if r.get("stopped_in") else "")
         per_lp = r["lp_s"] / r["lp_calls"] if r.get("lp_calls") else None
         share = r["verify_s"] / r["wall_s"] if r["wall_s"] else None
         lines.append(f"| {r['x']} | {status} | {_cell(r['K'])} | {_cell(r['first_plan_s'])} | {r['wall_s']} "
                      f"| {r['lp_s']} ({r['lp_calls']}) | {_cell(per_lp, '{:.3f}')} "
-                     f"| {r['verify_s']} ({_cell(share, '{:.0%}')}) | {r['peak_rss_mb']} | {r.get('load', '')} |")
+                     f"| {r['verify_s']} ({_cell(share, '{:.0%}')}) | {r['peak_rss_mb']} | {r.get('load', '')} |"
+                     + extra)
     slope = loglog_slope([(r["x"], r["wall_s"]) for r in rows if r.get("status") == "sat" and "wall_s" in r])
     if slope is not None:
         lines += ["", f"Slope of log(total time) against log({axis.split()[-1]}), sat points: {slope:.2f}."]
@@ -215,16 +234,20 @@ def render(result: dict) -> str:
     head = (f"Run {meta['started']} on {meta['cpus']} CPUs (commit {meta.get('git') or 'unknown'}), time limit "
             f"{meta['timeout']:g} s a point, load average (1, 5, 15 min) {load}; each point one `ltlplan.plan` "
             "in a child process, one run.")
-    return _tables(head, rows)
+    peers = result.get("peers", [])
+    if peers:
+        head += (" Peers on the reach curves in the same run, each point right after ltlplan's: the one-shot MILP "
+                 "(time including the abstraction) and OMPL's KPIECE1 (seed 1), same time limit.")
+    return _tables(head, rows, peers)
 
 
-def _tables(head: str, rows: list[dict]) -> str:
-    """``head``, the targets and one table per curve measured."""
+def _tables(head: str, rows: list[dict], peers: list[dict] = ()) -> str:
+    """``head``, the targets and one table per curve measured (with its peers' columns)."""
     parts = [head, "", render_targets(rows)]
     for curve in CURVES:
         mine = [r for r in rows if r.get("curve") == curve]
         if mine:
-            parts += ["", render_curve(curve, mine)]
+            parts += ["", render_curve(curve, mine, [r for r in peers if r.get("curve") == curve])]
     return "\n".join(parts)
 
 
@@ -241,10 +264,11 @@ def render_suite(results: dict) -> str | None:
     return _tables(text, rows)
 
 
-def write_figure(rows: list[dict], path) -> str | None:
+def write_figure(rows: list[dict], path, peers: list[dict] = ()) -> str | None:
     """Draw every curve log-log (total time, and the time of one LP beside it), one panel each; the path, or None.
 
-    A point that ended without a plan is drawn hollow at its time (a lower bound of the time to a plan).
+    A point that ended without a plan is drawn hollow at its time (a lower bound of the time to a plan); the
+    peers' solved points (``peers``' rows) are drawn beside ltlplan's.
     """
     import matplotlib
 
@@ -271,6 +295,11 @@ def write_figure(rows: list[dict], path) -> str | None:
         one = [(r["x"], r["lp_s"] / r["lp_calls"]) for r in mine if r.get("lp_calls") and r.get("lp_s")]
         if one:
             ax.plot(*zip(*one), marker=".", linestyle="--", label="one LP")
+        for peer in PEERS:
+            solved = sorted((r["x"], r["wall_s"]) for r in peers
+                            if r.get("curve") == curve and r.get("peer") == peer and r.get("status") == "sat")
+            if solved:
+                ax.plot(*zip(*solved), marker="s", linestyle=":", label=peer)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(AXIS[curve][0])
@@ -295,10 +324,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--from", dest="source", metavar="JSON", help="render this earlier result instead of running")
     p.add_argument("--doc", metavar="MD", help="write the tables between the scale markers of this document")
     p.add_argument("--figure", metavar="PNG", help="draw the curves (log-log, one panel a curve) here")
+    p.add_argument("--peers", action="store_true", help=f"the peers ({', '.join(PEERS)}) on the curves "
+                   f"{', '.join(PEER_CURVES)} too")
     p.add_argument("--child", nargs=2, metavar=("CURVE", "X"), help=argparse.SUPPRESS)
+    p.add_argument("--child-peer", nargs=3, metavar=("PEER", "CURVE", "X"), help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
         print(json.dumps(measure(args.child[0], int(args.child[1]), args.timeout)))
+        return 0
+    if args.child_peer:
+        peer, curve, x = args.child_peer
+        print(json.dumps(measure_peer(peer, curve, int(x), args.timeout, problem)))
         return 0
     if args.source:
         with open(args.source, encoding="utf-8") as fh:
@@ -306,13 +342,13 @@ def main(argv: list[str] | None = None) -> int:
     else:
         preset = QUICK if args.quick else CURVES
         curves = {c: xs for c, xs in preset.items() if not args.curves or c in args.curves}
-        result = run(curves, args.timeout, log=lambda msg: print(msg, file=sys.stderr, flush=True))
+        result = run(curves, args.timeout, log=lambda msg: print(msg, file=sys.stderr, flush=True), peers=args.peers)
         if args.out:
             with open(args.out, "w", encoding="utf-8") as fh:
                 json.dump(result, fh, indent=1)
     text = render(result)
     if args.figure:
-        write_figure(result["rows"], args.figure)
+        write_figure(result["rows"], args.figure, result.get("peers", []))
     if args.doc:
         from benchmarks.tables import place_blocks  # not benchmarks.report, which imports this module
 

@@ -67,3 +67,20 @@ def test_the_suite_runs_one_task_a_point_and_renders_the_block_and_the_figure(tm
     assert path and (tmp_path / "scale.png").stat().st_size > 0
     assert write_figure([], tmp_path / "none.png") is None
     assert str(tmp_path / "scale.png") in report.write_figures(result, tmp_path)
+
+
+def test_the_peers_plan_a_small_reach_point_and_their_columns_render(tmp_path):
+    from benchmarks.scale import write_figure
+    from benchmarks.scale_peers import PEER_CURVES, measure_peer, peer_cell
+
+    got = measure_peer("milp", "boxes", 3, 30.0, problem)
+    assert got["status"] == "sat" and got["K"] >= 1 and got["wall_s"] > 0  # a verified trajectory (check_reach)
+    with pytest.raises(ValueError, match="no peer"):
+        measure_peer("milp", "polygons", 10, 30.0, problem)  # G F a & G F goal: not a reach mission
+    assert all(parse(problem(c, QUICK[c][0])[1]) == parse("F goal") for c in PEER_CURVES)
+    peers = [got, {"curve": "boxes", "x": 5, "peer": "ompl-KPIECE1", "status": "timeout", "wall_s": 30.1, "K": None}]
+    text = render_curve("boxes", [row("boxes", 3), row("boxes", 5)], peers)
+    assert "| milp [s] | ompl-KPIECE1 [s] |" in text
+    assert f"| {got['wall_s']} (K {got['K']}) |  |" in text and "|  | timeout at 30.1 |" in text
+    assert peer_cell(peers, "milp", 99) == ""
+    assert write_figure([row("boxes", 3), row("boxes", 5)], tmp_path / "p.png", peers)
