@@ -69,13 +69,13 @@ def stopping_visits(graph, session, initial, *, tol: float, start: np.ndarray | 
     state bounds, and its cell paths; the stop's LPs are counted in its stats);
     ``deadline`` as in :func:`~ltlplan.continuous.stopping.quickest_stop`.
     """
-    states = quickest_stop(session, _box(graph), start=start, deadline=deadline)
+    states = quickest_stop(session, free_box(graph), start=start, deadline=deadline)
     if states is None or len(states) == 1:
         return None
     return _visits_along(graph, session, states[:, list(session.problem.robot.position)], initial, tol)
 
 
-def _box(graph) -> tuple[np.ndarray, np.ndarray]:
+def free_box(graph) -> tuple[np.ndarray, np.ndarray]:
     """The bounding box of the free space (the cells' vertices)."""
     pts = np.vstack([c.vertices for c in graph.cells])
     return pts.min(axis=0), pts.max(axis=0)
@@ -135,7 +135,7 @@ def settled_visits(graph, session, timing, *, tol: float,
     :class:`~ltlplan.planner.timing.Timing` without a loop.
     """
     robot, cells = session.problem.robot, session.problem.cells
-    limit, box = max(SETTLE_MIN, 2 * len(timing.cells)), _box(graph)
+    limit, box = max(SETTLE_MIN, 2 * len(timing.cells)), free_box(graph)
     for scale in SETTLE_SCALES:
         durations = [max(d, math.ceil(scale * d)) for d in timing.durations]
         lead = [cells[v] for v, d in zip(timing.visits, durations) for _ in range(d)]

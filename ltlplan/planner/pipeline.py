@@ -7,7 +7,8 @@
         no run of the proof graph either: unsat         # planner/sources.py, planner/emptiness.py
         else: the relaxations decide                    # planner/relaxed.py
     T := the witness's visits timed by the LP, shortened, verified   # planner/timed.py
-    first mode: T is the answer; shortest mode: T bounds
+    first mode: T is the answer; none and a moving start: brake, then plan from rest   # planner/braking.py
+    shortest mode: T bounds
     the exact search over K = 0, 1, 2, ...              # planner/exact.py: SAT proposes, the LP refutes
     an unsat of the abstraction's candidates: the relaxations decide (the real paths)
 
@@ -28,6 +29,7 @@ from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached, f
 from ltlplan.continuous.objective import SEARCH_OBJECTIVE
 from ltlplan.errors import SizeLimitReached
 from ltlplan.planner.answers import UNSAT_GRAPH, Outcome, Proven, conclude, gave_up
+from ltlplan.planner.braking import braked
 from ltlplan.planner.budget import Budget
 from ltlplan.planner.context import RunContext, RunState, make_context
 from ltlplan.planner.exact import exact_search
@@ -77,7 +79,7 @@ def solve(ctx: RunContext, state: RunState, options) -> Outcome:
         return gave_up(ctx, exc.stage, 0)
     state.use(*lp(ctx, state.deadline))
     if found is None:  # the cell graph has no run, the proof graph has one: only the relaxation can describe a plan
-        return on_real_paths(ctx, state, options)
+        return _braked(ctx, state, options) or on_real_paths(ctx, state, options)
     upper = None
     if found is not NO_DECISION:
         try:
@@ -86,10 +88,22 @@ def solve(ctx: RunContext, state: RunState, options) -> Outcome:
             return gave_up(ctx, exc.stage, 0)
         if upper is not None and options.mode == "first":
             return upper
+        if upper is None and options.mode == "first" and (fast := _braked(ctx, state, options)) is not None:
+            return fast
     outcome = exact_search(ctx, state, upper, options)
     if isinstance(outcome, Proven) and not outcome.real:
         return on_real_paths(ctx, state, options)
     return outcome
+
+
+def _braked(ctx: RunContext, state: RunState, options) -> Outcome | None:
+    """The braking stage's plan (a moving start, first mode; :mod:`~ltlplan.planner.braking`), or None."""
+    if options.mode != "first":
+        return None
+    try:
+        return braked(ctx, state, options, run)
+    except TimeLimitReached:
+        return None
 
 
 def lp(ctx: RunContext, deadline: float) -> tuple[ContinuousProblem, LpSession]:

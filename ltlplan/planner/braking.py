@@ -1,0 +1,129 @@
+"""A moving start's stage before the exact search: brake first, then plan from rest.
+
+A robot that starts fast is carried across several cells between two
+samples, which no candidate of the abstraction describes (a move needs both
+samples in two neighbouring cells): a double integrator leaving a 0.45 m
+wide start region at 1.5 m/s passes a corner shared by three cells in its
+first step, the timing search and the exact search find nothing, and only the
+relaxation (:mod:`~ltlplan.planner.relaxed`) plans it, in minutes.
+
+Here the robot first follows its quickest stop (:func:`~ltlplan.continuous.stopping.quickest_stop`:
+the fewest steps ``s`` to an equilibrium within the input and state bounds,
+obstacles ignored), ``x_0 … x_s``, and the rest is a plan from the
+equilibrium ``x_s`` of the formula progressed through the stop's letters
+(:func:`~ltlplan.spec.progression.progress_word`)::
+
+    σ_0 … σ_{s-1} w' ⊨ φ   ⇔   w' ⊨ prog(φ, σ_0 … σ_{s-1})
+
+The plan is the stop's samples followed by the rest's, its loop shifted by
+``s``, and it is verified against φ like any other plan (the stop's path
+between samples included).  The stage is sound by that verification and
+complete for nothing: a stop through an obstacle, a safety part the stop
+breaks (the progression is ``0``) or a rest without a plan in its share of
+the time leave the answer to the exact search.  LTL over infinite runs only
+(the progression's simplifier is exact there); no disturbance (a robust run's
+tube starts at x̄) and no unicycle (the flat model's heading at rest).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ltlplan.continuous import TimeLimitReached
+from ltlplan.continuous.stopping import quickest_stop
+from ltlplan.options import Mode
+from ltlplan.planner.answers import Found, answer
+from ltlplan.planner.budget import clock
+from ltlplan.planner.coasting import free_box
+from ltlplan.planner.context import RunContext, RunState
+from ltlplan.plans import SAT
+from ltlplan.spec import atoms
+from ltlplan.spec.formula import FALSE
+from ltlplan.spec.progression import progress_word
+from ltlplan.verify import geometry_tolerance, verify_plan
+
+#: The share of the time left that the plan from rest may take.
+SHARE = 0.3
+#: The rest's counters added to the run's.
+_COUNTED = ("iterations", "sat_calls", "lp_calls", "clauses_learned", "time_automaton_s", "time_sat_s", "time_lp_s",
+            "time_verify_s", "time_timing_s")
+
+
+def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
+    """A verified plan that brakes first and then follows a plan from rest (module docstring), or None.
+
+    ``run`` is :func:`ltlplan.planner.pipeline.run` (the rest is one run of its own, in the same cell graph).
+    """
+    robot = ctx.robot
+    if (ctx.ltlf or ctx.free_end or ctx.label_margin is not None or robot.disturbance is not None
+            or getattr(robot, "model", None) == "unicycle" or state.budget.expired()):
+        return None
+    with clock(state.tally, "time_timing_s"):
+        stop = _stop(ctx, state)
+    if stop is None:
+        return None
+    X, U, cells, labels = stop
+    s = len(U)
+    rest_formula = progress_word(ctx.formula, [letter & atoms(ctx.formula) for letter in labels[:-1]])
+    if rest_formula == FALSE:
+        return None
+    limit = None if options.max_horizon is None else options.max_horizon - s
+    if limit is not None and limit < 0:
+        return None
+    sub = dataclasses.replace(options, mode=Mode.FIRST, max_horizon=limit, timeout=SHARE * state.budget.left())
+    _, _, rest = run(_starting_at(ctx.world, X[-1]), _starting_at(ctx.truth, X[-1]), rest_formula, sub,
+                     graph=ctx.graph)
+    for name in _COUNTED:
+        setattr(state.tally, name, getattr(state.tally, name) + getattr(rest.stats, name))
+    if rest.status != SAT:
+        return None
+    plan = answer(ctx, state, SAT, s + rest.horizon, loop=None if rest.loop is None else s + rest.loop,
+                  cells=cells[:-1] + tuple(rest.cells), labels=labels[:-1] + tuple(rest.labels),
+                  states=np.vstack([X[:-1], rest.states]), inputs=np.vstack([U, rest.inputs]))
+    t = state.tally.elapsed()
+    try:
+        verdict = verify_plan(plan, ctx.truth, ctx.formula, **ctx.question, deadline=state.deadline)
+    except TimeLimitReached:
+        return None
+    finally:
+        state.tally.time_verify_s += state.tally.elapsed() - t
+    if not verdict.ok:
+        state.tally.failed_verification(verdict.violation)
+        return None
+    state.tally.time_first_plan_s = state.tally.elapsed()
+    state.tally.first_horizon = plan.horizon
+    return Found(plan)
+
+
+def _stop(ctx: RunContext, state: RunState):
+    """The quickest stop as exact dynamics ``(X, U, cells, labels)``, its samples in cells, or None."""
+    robot = ctx.robot
+    try:
+        states = quickest_stop(state.session, free_box(ctx.graph), deadline=state.deadline)
+    except TimeLimitReached:
+        return None
+    if states is None or len(states) < 2:
+        return None
+    A, B = np.asarray(robot.A, float), np.asarray(robot.B, float)
+    X = np.array(states, float)
+    X[0] = robot.x0
+    U = np.empty((len(X) - 1, B.shape[1]))
+    for t in range(len(U)):  # the LP's inputs, recovered and clipped, then the states they give exactly
+        U[t] = np.clip(np.linalg.lstsq(B, X[t + 1] - A @ X[t], rcond=None)[0], -robot.u_max, robot.u_max)
+        X[t + 1] = A @ X[t] + B @ U[t]
+    eps = geometry_tolerance(ctx.world)
+    cells, labels = [], []
+    for p in X[:, list(robot.position)]:
+        here = ctx.graph.locate(p, tol=eps)
+        if not here:  # the stop passes an obstacle or leaves the workspace
+            return None
+        cells.append(here[0])
+        labels.append(ctx.world.labels_at(p, tol=eps))
+    return X, U, tuple(cells), tuple(labels)
+
+
+def _starting_at(world, x0: np.ndarray):
+    """``world`` with its robot starting at ``x0``."""
+    return dataclasses.replace(world, robot=dataclasses.replace(world.robot, x0=np.asarray(x0, float)))

@@ -1,0 +1,81 @@
+"""The braking stage: a fast start brakes first, then the formula progressed through the stop is planned from rest."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import ltlplan
+from ltlplan.options import PlanOptions
+from ltlplan.planner import pipeline
+from ltlplan.planner.braking import braked
+from ltlplan.planner.budget import Budget
+from ltlplan.planner.context import RunState, make_context
+from ltlplan.planner.stats import Tally
+from ltlplan.spec import parse
+from ltlplan.spec.progression import progress_word
+from ltlplan.verify import verify_plan
+from ltlplan.world import World
+
+#: A start in the 0.45 m wide region b at 1.5 m/s up and to the right: its first step passes the corner b shares
+#: with two other cells, which no move of the abstraction describes (from the refutation sweep: `unknown` at 60 s).
+FAST = {"workspace": {"box": [[0.0, 9.0], [0.0, 7.5]]},
+        "obstacles": [{"name": "o0", "box": [[1.008, 1.885], [0.747, 2.083]]},
+                      {"name": "o1", "box": [[1.269, 3.742], [1.612, 3.266]]},
+                      {"name": "o2", "box": [[5.615, 5.813], [0.0, 2.92]]}],
+        "regions": {"goal": {"box": [[4.007, 6.177], [0.631, 2.641]]}, "a": {"box": [[5.552, 7.65], [2.037, 2.846]]},
+                    "b": {"box": [[2.048, 2.503], [3.445, 4.576]]}, "bad": {"box": [[1.126, 4.838], [1.438, 1.494]]}},
+        "robot": {"model": "double_integrator", "dt": 0.5, "x0": [2.472, 3.816, 0.567, 1.436], "u_max": 0.5}}
+
+
+def context(world, text):
+    tally = Tally()
+    state = RunState(tally, Budget.of(30.0, started=tally.started))
+    ctx = make_context(world, world, parse(text), semantics="ltl", free_end=False, samples_only=False,
+                       objective="effort", graph=None, label_margin=None, tally=tally)
+    state.use(*pipeline.lp(ctx, state.deadline))
+    return ctx, state
+
+
+def spying():
+    calls = []
+
+    def run(world, truth, formula, options, **kw):
+        calls.append((world, formula, options))
+        return pipeline.run(world, truth, formula, options, **kw)
+    return run, calls
+
+
+def test_a_fast_start_across_a_corner_is_planned_braking_first():
+    world = World.from_dict(FAST)
+    result = ltlplan.plan(world, "G F a & G !bad", timeout=30)
+    assert result.status == "sat", result.stats
+    assert verify_plan(result, world, "G F a & G !bad").ok
+    speed = np.linalg.norm(result.states[:, 2:], axis=1)
+    s = int(np.argmax(speed < 1e-7))
+    assert s > 0 and np.allclose(result.states[s, 2:], 0.0, atol=1e-7)  # at rest after the stop's s steps
+    assert np.all(np.abs(result.inputs[:s]) <= 0.5 + 1e-9)
+
+
+def test_the_rest_is_the_formula_progressed_through_the_stops_letters_from_its_rest():
+    world = World.from_dict(FAST)
+    ctx, state = context(world, "F b & G F a")
+    run, calls = spying()
+    found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run)
+    assert found is not None and len(calls) == 1
+    rest_world, formula, options = calls[0]
+    s = int(np.argmax(np.all(np.isclose(found.plan.states, rest_world.robot.x0), axis=1)))
+    assert s > 0 and np.allclose(rest_world.robot.x0[2:], 0.0, atol=1e-9)
+    assert formula == progress_word(parse("F b & G F a"), [frozenset(found.plan.labels[t]) for t in range(s)])
+    assert formula == parse("G F a")  # b, the start's region, was met during the stop
+    assert options.timeout < 30 and str(options.mode) == "first"
+    assert verify_plan(found.plan, world, "F b & G F a").ok
+
+
+def test_a_stop_that_breaks_a_safety_part_plans_nothing():
+    world = World.from_dict(FAST)
+    ctx, state = context(world, "G !b & G F a")  # the start is in b: every continuation is false
+    run, calls = spying()
+    assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls
+    at_rest = World.from_dict({**FAST, "robot": {**FAST["robot"], "x0": [2.3, 4.0, 0.0, 0.0]}})
+    ctx, state = context(at_rest, "G F a")
+    assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls  # nothing to brake
