@@ -165,8 +165,14 @@ def test_the_relaxation_keeps_only_the_samples_cell_rows():
     check(relaxed, [far[0], far[1]])  # validated: its LP is solved (feasible or not)
 
 
-def test_progress_says_when_the_unsat_is_being_checked():
+def test_progress_says_when_the_unsat_is_being_checked(monkeypatch):
+    from ltlplan.planner import pipeline
+
     seen = []
+    p = ltlplan.plan(World.from_dict(STRIP), "F goal", timeout=30, progress=seen.append)
+    assert p.status == "sat" and not any(info["unsat_check"] for info in seen)  # braking first plans it
+    monkeypatch.setattr(pipeline, "braked", lambda *args: None)
+    seen.clear()
     p = ltlplan.plan(World.from_dict(STRIP), "F goal", timeout=30, progress=seen.append)  # the relaxation plans it
     assert p.status == "sat"
     flags = [info["unsat_check"] for info in seen]
