@@ -79,3 +79,22 @@ def test_a_stop_that_breaks_a_safety_part_plans_nothing():
     at_rest = World.from_dict({**FAST, "robot": {**FAST["robot"], "x0": [2.3, 4.0, 0.0, 0.0]}})
     ctx, state = context(at_rest, "G F a")
     assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls  # nothing to brake
+
+
+#: A start on the left face of o0 moving into it at 0.14 m/s (from the refutation sweep): every path enters o0.
+WALL = {"workspace": {"box": [[0.0, 4.2], [0.0, 6.2]]},
+        "obstacles": [{"name": "o0", "box": [[0.304, 3.046], [3.263, 3.373]]},
+                      {"name": "o1", "box": [[0.0, 2.947], [4.764, 4.965]]},
+                      {"name": "o2", "box": [[1.342, 1.816], [4.25, 6.15]]},
+                      {"name": "o3", "box": [[0.454, 2.663], [3.872, 5.041]]}],
+        "regions": {"goal": {"box": [[1.956, 2.663], [0.495, 2.696]]}, "a": {"box": [[0.268, 2.392], [3.594, 5.982]]},
+                    "b": {"box": [[1.03, 2.847], [3.739, 4.712]]}, "bad": {"box": [[0.0, 4.2], [2.934, 3.161]]}},
+        "robot": {"model": "double_integrator", "dt": 1.0, "x0": [0.304, 3.277, 0.139, -1.39], "u_max": 2.0,
+                  "state_bounds": [[None, None], [None, None], [-0.792, 0.792], [-2.223, 2.223]]}}
+
+
+def test_a_stop_through_an_obstacle_plans_nothing_and_sets_no_candidate_aside():
+    ctx, state = context(World.from_dict(WALL), "G F a & G F b")
+    run, calls = spying()
+    assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls
+    assert state.tally.verification_failures == 0  # an unsat of the search stays possible

@@ -40,7 +40,7 @@ from ltlplan.planner.coasting import free_box
 from ltlplan.planner.context import RunContext, RunState
 from ltlplan.plans import SAT
 from ltlplan.spec import atoms
-from ltlplan.spec.formula import FALSE
+from ltlplan.spec.formula import FALSE, TRUE
 from ltlplan.spec.progression import progress_word
 from ltlplan.verify import geometry_tolerance, verify_plan
 
@@ -66,6 +66,8 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
         return None
     X, U, cells, labels = stop
     s = len(U)
+    if not _verified(ctx, state, answer(ctx, state, SAT, s, cells=cells, labels=labels, states=X, inputs=U), TRUE):
+        return None  # the stop itself collides (its LP ignores the obstacles): no rest is worth planning
     rest_formula = progress_word(ctx.formula, [letter & atoms(ctx.formula) for letter in labels[:-1]])
     if rest_formula == FALSE:
         return None
@@ -82,19 +84,26 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
     plan = answer(ctx, state, SAT, s + rest.horizon, loop=None if rest.loop is None else s + rest.loop,
                   cells=cells[:-1] + tuple(rest.cells), labels=labels[:-1] + tuple(rest.labels),
                   states=np.vstack([X[:-1], rest.states]), inputs=np.vstack([U, rest.inputs]))
-    t = state.tally.elapsed()
-    try:
-        verdict = verify_plan(plan, ctx.truth, ctx.formula, **ctx.question, deadline=state.deadline)
-    except TimeLimitReached:
-        return None
-    finally:
-        state.tally.time_verify_s += state.tally.elapsed() - t
-    if not verdict.ok:
-        state.tally.failed_verification(verdict.violation)
+    if not _verified(ctx, state, plan, ctx.formula):
         return None
     state.tally.time_first_plan_s = state.tally.elapsed()
     state.tally.first_horizon = plan.horizon
     return Found(plan)
+
+
+def _verified(ctx: RunContext, state: RunState, plan, formula) -> bool:
+    """Whether ``plan`` passes the verifier against ``formula`` within the time limit.
+
+    A failure is not the search's: it sets aside no candidate, so it is not counted among the run's
+    verification failures (which forbid an ``unsat``).
+    """
+    t = state.tally.elapsed()
+    try:
+        return verify_plan(plan, ctx.truth, formula, **ctx.question, deadline=state.deadline).ok
+    except TimeLimitReached:
+        return False
+    finally:
+        state.tally.time_verify_s += state.tally.elapsed() - t
 
 
 def _stop(ctx: RunContext, state: RunState):
