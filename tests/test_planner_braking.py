@@ -98,3 +98,19 @@ def test_a_stop_through_an_obstacle_plans_nothing_and_sets_no_candidate_aside():
     run, calls = spying()
     assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls
     assert state.tally.verification_failures == 0  # an unsat of the search stays possible
+
+
+def test_a_rest_run_without_a_timing_stage_adds_its_counters():
+    """A rest whose run never timed a witness (its ``time_timing_s`` is None) is counted as 0 seconds of timing."""
+    import dataclasses
+
+    world = World.from_dict(FAST)
+    ctx, state = context(world, "F b & G F a")
+
+    def untimed(*args, **kw):
+        c, s, plan = pipeline.run(*args, **kw)
+        return c, s, dataclasses.replace(plan, stats=dataclasses.replace(plan.stats, time_timing_s=None))
+
+    timing = state.tally.time_timing_s or 0.0
+    found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), untimed)
+    assert found is not None and state.tally.time_timing_s >= timing

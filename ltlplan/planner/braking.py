@@ -78,7 +78,7 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
     _, _, rest = run(_starting_at(ctx.world, X[-1]), _starting_at(ctx.truth, X[-1]), rest_formula, sub,
                      graph=ctx.graph)
     for name in _COUNTED:
-        setattr(state.tally, name, getattr(state.tally, name) + getattr(rest.stats, name))
+        setattr(state.tally, name, (getattr(state.tally, name) or 0) + (getattr(rest.stats, name) or 0))  # None: not run
     if rest.status != SAT:
         return None
     plan = answer(ctx, state, SAT, s + rest.horizon, loop=None if rest.loop is None else s + rest.loop,
