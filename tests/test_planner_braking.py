@@ -114,3 +114,16 @@ def test_a_rest_run_without_a_timing_stage_adds_its_counters():
     timing = state.tally.time_timing_s or 0.0
     found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), untimed)
     assert found is not None and state.tally.time_timing_s >= timing
+
+
+def test_a_stop_ending_past_a_state_bound_by_a_rounding_plans_nothing(monkeypatch):
+    from ltlplan.planner import braking
+
+    bounded = {**FAST, "robot": {**FAST["robot"], "state_bounds": [[None, None], [None, 6.0], [None, None], [None, None]]}}
+    world = World.from_dict(bounded)
+    ctx, state = context(world, "G F a")
+    X = np.array([world.robot.x0, [2.5, 6.0 + 1e-12, 0.0, 0.0]])  # the verifier's tolerance accepts it, a start not
+    monkeypatch.setattr(braking, "_stop", lambda ctx, state: (X, np.zeros((1, 2)), (25, 29), (frozenset({"b"}), frozenset())))
+    monkeypatch.setattr(braking, "_verified", lambda *args: True)
+    run, calls = spying()
+    assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls

@@ -33,6 +33,7 @@ import numpy as np
 
 from ltlplan.continuous import TimeLimitReached
 from ltlplan.continuous.stopping import quickest_stop
+from ltlplan.errors import WorldError
 from ltlplan.options import Mode
 from ltlplan.planner.answers import Found, answer
 from ltlplan.planner.budget import clock
@@ -74,9 +75,12 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
     limit = None if options.max_horizon is None else options.max_horizon - s
     if limit is not None and limit < 0:
         return None
+    try:
+        worlds = _starting_at(ctx.world, X[-1]), _starting_at(ctx.truth, X[-1])
+    except WorldError:  # the stop ends outside the state bounds by the LP's tolerance: no start for the rest
+        return None
     sub = dataclasses.replace(options, mode=Mode.FIRST, max_horizon=limit, timeout=SHARE * state.budget.left())
-    _, _, rest = run(_starting_at(ctx.world, X[-1]), _starting_at(ctx.truth, X[-1]), rest_formula, sub,
-                     graph=ctx.graph)
+    _, _, rest = run(*worlds, rest_formula, sub, graph=ctx.graph)
     for name in _COUNTED:
         setattr(state.tally, name, (getattr(state.tally, name) or 0) + (getattr(rest.stats, name) or 0))  # None: not run
     if rest.status != SAT:
