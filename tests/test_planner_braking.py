@@ -123,7 +123,27 @@ def test_a_stop_ending_past_a_state_bound_by_a_rounding_plans_nothing(monkeypatc
     world = World.from_dict(bounded)
     ctx, state = context(world, "G F a")
     X = np.array([world.robot.x0, [2.5, 6.0 + 1e-12, 0.0, 0.0]])  # the verifier's tolerance accepts it, a start not
-    monkeypatch.setattr(braking, "_stop", lambda ctx, state: (X, np.zeros((1, 2)), (25, 29), (frozenset({"b"}), frozenset())))
+    monkeypatch.setattr(braking, "_stop_in_box", lambda ctx, state: (X, np.zeros((1, 2)), (25, 29), (frozenset({"b"}), frozenset())))
     monkeypatch.setattr(braking, "_verified", lambda *args: True)
     run, calls = spying()
     assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls
+
+
+#: A start 0.6 m below the workspace's top face moving up at 1.09 m/s, ū = 1: its quickest stop ends 3 mm from
+#: the face and the arc of its last braking step passes it unless the stop keeps a little more room (sweep case).
+EDGE = {"workspace": {"box": [[0.0, 5.7], [0.0, 8.3]]},
+        "obstacles": [{"name": "o0", "box": [[4.069, 4.147], [2.229, 7.85]]},
+                      {"name": "o1", "box": [[0.0, 3.36], [6.03, 6.187]]}],
+        "regions": {"goal": {"box": [[1.556, 2.374], [3.048, 5.132]]}, "a": {"box": [[3.204, 4.87], [5.386, 7.37]]},
+                    "b": {"box": [[1.257, 2.54], [3.294, 5.648]]}, "bad": {"box": [[1.126, 3.63], [0.479, 0.753]]}},
+        "robot": {"model": "double_integrator", "dt": 0.25, "x0": [2.957, 7.704, 0.255, 1.089], "u_max": 1.0}}
+
+
+def test_a_stop_whose_path_would_leave_the_box_between_samples_is_solved_again_with_more_room():
+    world = World.from_dict(EDGE)
+    ctx, state = context(world, "F goal")
+    run, calls = spying()
+    found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run)
+    assert found is not None and len(calls) == 1
+    assert verify_plan(found.plan, world, "F goal").ok
+    assert calls[0][0].robot.x0[1] < 8.3 - 1e-3  # the stop keeps more than the margin from the top face

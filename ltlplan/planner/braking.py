@@ -44,9 +44,12 @@ from ltlplan.spec import atoms
 from ltlplan.spec.formula import FALSE, TRUE
 from ltlplan.spec.progression import progress_word
 from ltlplan.verify import geometry_tolerance, verify_plan
+from ltlplan.world.paths import control_points
 
 #: The share of the time left that the plan from rest may take.
 SHARE = 0.3
+#: The fractions of its control points' overshoot a refused stop's box is shrunk by, in turn.
+SHRINKS = (0.25, 0.5, 1.0)
 #: The rest's counters added to the run's.
 _COUNTED = ("iterations", "sat_calls", "lp_calls", "clauses_learned", "time_automaton_s", "time_sat_s", "time_lp_s",
             "time_verify_s", "time_timing_s")
@@ -62,13 +65,11 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
             or getattr(robot, "model", None) == "unicycle" or state.budget.expired()):
         return None
     with clock(state.tally, "time_timing_s"):
-        stop = _stop(ctx, state)
-    if stop is None:
+        stop = _stop_in_box(ctx, state)
+    if stop is None:  # no stop, or one through an obstacle (its LP ignores them): no rest is worth planning
         return None
     X, U, cells, labels = stop
     s = len(U)
-    if not _verified(ctx, state, answer(ctx, state, SAT, s, cells=cells, labels=labels, states=X, inputs=U), TRUE):
-        return None  # the stop itself collides (its LP ignores the obstacles): no rest is worth planning
     rest_formula = progress_word(ctx.formula, [letter & atoms(ctx.formula) for letter in labels[:-1]])
     if rest_formula == FALSE:
         return None
@@ -110,15 +111,9 @@ def _verified(ctx: RunContext, state: RunState, plan, formula) -> bool:
         state.tally.time_verify_s += state.tally.elapsed() - t
 
 
-def _stop(ctx: RunContext, state: RunState):
-    """The quickest stop as exact dynamics ``(X, U, cells, labels)``, its samples in cells, or None."""
+def _exact(ctx: RunContext, states: np.ndarray):
+    """The stop's states as exact dynamics ``(X, U, cells, labels)``, every sample in a cell; or None."""
     robot = ctx.robot
-    try:
-        states = quickest_stop(state.session, free_box(ctx.graph), deadline=state.deadline)
-    except TimeLimitReached:
-        return None
-    if states is None or len(states) < 2:
-        return None
     A, B = np.asarray(robot.A, float), np.asarray(robot.B, float)
     X = np.array(states, float)
     X[0] = robot.x0
@@ -135,6 +130,42 @@ def _stop(ctx: RunContext, state: RunState):
         cells.append(here[0])
         labels.append(ctx.world.labels_at(p, tol=eps))
     return X, U, tuple(cells), tuple(labels)
+
+
+def _stop_in_box(ctx: RunContext, state: RunState):
+    """The quickest stop as exact dynamics ``(X, U, cells, labels)`` that the verifier accepts alone, or None.
+
+    The stop's LP bounds the samples by the free space's box, shrunk by the planner's margin (a stop that ends
+    on the box's face is no start for the rest).  Its path between samples lies in the hull of each piece's
+    control points (:func:`~ltlplan.world.paths.control_points`): a stop the verifier refuses is solved again in
+    the box shrunk further by :data:`SHRINKS` of the control points' overshoot (the whole overshoot keeps the
+    hull, hence the path, in the box; less may do).  A refused stop whose control points are inside the box
+    meets an obstacle: None.
+    """
+    robot = ctx.robot
+    lo, hi = free_box(ctx.graph)
+    margin = state.problem.margin
+    shrinks, over = [margin], None
+    while shrinks:
+        shrink = shrinks.pop(0)
+        try:
+            states = quickest_stop(state.session, (lo + shrink, hi - shrink), deadline=state.deadline)
+        except TimeLimitReached:
+            return None
+        stop = None if states is None or len(states) < 2 else _exact(ctx, states)
+        if stop is None:  # no stop in this box, nor in a smaller one
+            return None
+        X, U, cells, labels = stop
+        if _verified(ctx, state, answer(ctx, state, SAT, len(U), cells=cells, labels=labels, states=X, inputs=U), TRUE):
+            return stop
+        if over is None:
+            points = np.vstack([control_points(robot, X, t)[1:-1] for t in range(1, len(U))] or
+                               [np.zeros((0, len(lo)))])
+            over = float(np.max(np.maximum(points - (hi - margin), (lo + margin) - points), initial=0.0))
+            if over <= 0.0:
+                return None
+            shrinks = [margin + f * over for f in SHRINKS]
+    return None
 
 
 def _starting_at(world, x0: np.ndarray):
