@@ -27,10 +27,10 @@ FAST = {"workspace": {"box": [[0.0, 9.0], [0.0, 7.5]]},
         "robot": {"model": "double_integrator", "dt": 0.5, "x0": [2.472, 3.816, 0.567, 1.436], "u_max": 0.5}}
 
 
-def context(world, text):
+def context(world, text, *, semantics="ltl", free_end=False):
     tally = Tally()
     state = RunState(tally, Budget.of(30.0, started=tally.started))
-    ctx = make_context(world, world, parse(text), semantics="ltl", free_end=False, samples_only=False,
+    ctx = make_context(world, world, parse(text), semantics=semantics, free_end=free_end, samples_only=False,
                        objective="effort", graph=None, label_margin=None, tally=tally)
     state.use(*pipeline.lp(ctx, state.deadline))
     return ctx, state
@@ -147,3 +147,16 @@ def test_a_stop_whose_path_would_leave_the_box_between_samples_is_solved_again_w
     assert found is not None and len(calls) == 1
     assert verify_plan(found.plan, world, "F goal").ok
     assert calls[0][0].robot.x0[1] < 8.3 - 1e-3  # the stop keeps more than the margin from the top face
+
+
+def test_finite_runs_brake_with_their_own_progression():
+    world = World.from_dict(FAST)
+    for semantics, free_end, words in (("ltl", True, "free"), ("ltlf", False, "ltlf")):
+        ctx, state = context(world, "F a & G !bad", semantics=semantics, free_end=free_end)
+        run, calls = spying()
+        found = braked(ctx, state, PlanOptions(timeout=30, semantics=semantics, free_end=free_end), run)
+        assert found is not None and len(calls) == 1
+        s = int(np.argmax(np.all(np.isclose(found.plan.states, calls[0][0].robot.x0), axis=1)))
+        letters = [frozenset(found.plan.labels[t]) & {"a", "bad"} for t in range(s)]
+        assert calls[0][1] == progress_word(parse("F a & G !bad"), letters, semantics=words)
+        assert verify_plan(found.plan, world, "F a & G !bad", semantics=semantics, free_end=free_end).ok

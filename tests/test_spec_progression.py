@@ -60,3 +60,24 @@ def test_a_recurrence_progressed_through_many_letters_stays_its_own_size(letters
     f = parse("G F a & F G b & G !c & G (a -> F b)")
     g = progress_word(f, letters)
     assert g == FALSE or len(str(g)) <= 3 * len(str(f)), str(g)
+
+
+@st.composite
+def finite_words(draw):
+    """A finite word of at least two letters (the rest after the first is not empty)."""
+    return tuple(draw(LETTERS) for _ in range(draw(st.integers(2, 6))))
+
+
+@settings(max_examples=400, deadline=None)
+@given(formulas(), finite_words())
+def test_progression_on_finite_words_under_ltlf_and_the_no_loop_semantics(f, word):
+    from ltlplan.spec.semantics import holds_finite, holds_ltlf
+
+    assert holds_ltlf(f, word) == holds_ltlf(progress(f, word[0], semantics="ltlf"), word[1:])
+    assert holds_finite(f, word) == holds_finite(progress(f, word[0], semantics="free"), word[1:])
+
+
+def test_the_finite_progressions_keep_what_only_infinite_words_simplify():
+    assert progress(parse("X 1"), frozenset(), semantics="ltl") == TRUE
+    assert progress(parse("X X 1"), frozenset(), semantics="ltlf") == parse("X 1")  # X 1 is false at a last step
+    assert progress(parse("G a"), frozenset({"a"}), semantics="free") == parse("G a")  # false on every finite word

@@ -20,9 +20,10 @@ The plan is the stop's samples followed by the rest's, its loop shifted by
 between samples included).  The stage is sound by that verification and
 complete for nothing: a stop through an obstacle, a safety part the stop
 breaks (the progression is ``0``) or a rest without a plan in its share of
-the time leave the answer to the exact search.  LTL over infinite runs only
-(the progression's simplifier is exact there); no disturbance (a robust run's
-tube starts at x̄) and no unicycle (the flat model's heading at rest).
+the time leave the answer to the exact search.  Under each semantics (LTL
+over infinite runs, LTLf, a free end) with its own progression; no
+disturbance (a robust run's tube starts at x̄) and no unicycle (the flat
+model's heading at rest).
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
     ``run`` is :func:`ltlplan.planner.pipeline.run` (the rest is one run of its own, in the same cell graph).
     """
     robot = ctx.robot
-    if (ctx.ltlf or ctx.free_end or ctx.label_margin is not None or robot.disturbance is not None
+    if (ctx.label_margin is not None or robot.disturbance is not None
             or getattr(robot, "model", None) == "unicycle" or state.budget.expired()):
         return None
     with clock(state.tally, "time_timing_s"):
@@ -70,7 +71,8 @@ def braked(ctx: RunContext, state: RunState, options, run) -> Found | None:
         return None
     X, U, cells, labels = stop
     s = len(U)
-    rest_formula = progress_word(ctx.formula, [letter & atoms(ctx.formula) for letter in labels[:-1]])
+    words = "ltlf" if ctx.ltlf else "free" if ctx.free_end else "ltl"
+    rest_formula = progress_word(ctx.formula, [letter & atoms(ctx.formula) for letter in labels[:-1]], semantics=words)
     if rest_formula == FALSE:
         return None
     limit = None if options.max_horizon is None else options.max_horizon - s

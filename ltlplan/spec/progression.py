@@ -15,14 +15,24 @@ with
     prog(a R b, σ)    = prog(b, σ) ∧ (prog(a, σ) ∨ a R b)
     prog(a M b, σ)    = prog(b, σ) ∧ (prog(a, σ) ∨ a M b)
 
-each the one-step unfolding of its operator.  The result is simplified
+each the one-step unfolding of its operator.  Over infinite words
+(``semantics="ltl"``) the result is simplified
 (:func:`~ltlplan.spec.simplify.simplify`, whose rules are equivalences on
 infinite words), so a safety part already broken becomes ``0`` and an
 eventuality already met disappears; then a conjunct that another implies is
 dropped (``x`` beside ``G x``, ``F x`` beside ``G F x``) and a disjunct that
 implies another (``x`` beside ``F x``, ``G x`` beside ``F G x``), so that a
-recurrence progressed through many letters stays its own size.  Infinite words only: on finite words
-(LTLf, a free end) ``X 1 = 1`` and other rules of the simplifier do not hold.
+recurrence progressed through many letters stays its own size.
+
+The same unfoldings hold on a finite word whose rest ``σ_1 …`` is not empty:
+under LTLf (``semantics="ltlf"``, ``X`` the strong next; negation classical)
+and under the pessimistic no-loop semantics of a free end
+(``semantics="free"``, :func:`~ltlplan.spec.semantics.holds_finite`: ``G`` is
+false on every finite word, negation read through the NNF — so there the
+formula is put in NNF first and progressed with ``¬`` on atoms only).  On
+finite words only the Boolean constants are folded (``X 1 = 1`` and ``G 1 = 1``
+of the simplifier do not hold there) before the same absorption (``G x ⇒ x``
+and ``x ⇒ F x`` hold on every non-empty finite word).
 """
 
 from __future__ import annotations
@@ -48,20 +58,51 @@ from ltlplan.spec.formula import (
     WeakUntil,
 )
 from ltlplan.spec.simplify import simplify
-from ltlplan.spec.transform import conjunction, conjuncts
+from ltlplan.spec.transform import conjunction, conjuncts, nnf
 
 
-def progress(f: Formula, letter: frozenset[str]) -> Formula:
-    """``prog(f, letter)`` of the module docstring, simplified."""
-    return _absorb(simplify(_progress(f, frozenset(letter))))
+#: The word semantics progression knows (module docstring).
+SEMANTICS = ("ltl", "ltlf", "free")
 
 
-def progress_word(f: Formula, letters: Iterable[frozenset[str]]) -> Formula:
-    """``f`` progressed through ``letters`` in order: what the word after them must satisfy."""
+def progress(f: Formula, letter: frozenset[str], *, semantics: str = "ltl") -> Formula:
+    """``prog(f, letter)`` of the module docstring under ``semantics``, simplified as that semantics allows."""
+    if semantics not in SEMANTICS:
+        raise ValueError(f"semantics must be one of {SEMANTICS}, got {semantics!r}")
+    if semantics == "free":
+        f = nnf(f)
+    stepped = _progress(f, frozenset(letter))
+    return _absorb(simplify(stepped) if semantics == "ltl" else _fold(stepped))
+
+
+def progress_word(f: Formula, letters: Iterable[frozenset[str]], *, semantics: str = "ltl") -> Formula:
+    """``f`` progressed through ``letters`` in order: what the (non-empty) word after them must satisfy."""
     for letter in letters:
-        f = progress(f, letter)
+        f = progress(f, letter, semantics=semantics)
         if isinstance(f, Constant):
             break
+    return f
+
+
+def _fold(f: Formula) -> Formula:
+    """``f`` with the Boolean constants folded (``a & 1 = a``, ``a | 1 = 1``, ``!0 = 1``, …), bottom-up."""
+    if isinstance(f, Not):
+        arg = _fold(f.arg)
+        return Constant(not arg.value) if isinstance(arg, Constant) else Not(arg)
+    if isinstance(f, (And, Or)):
+        left, right = _fold(f.left), _fold(f.right)
+        unit, zero = (TRUE, FALSE) if isinstance(f, And) else (FALSE, TRUE)
+        if left == zero or right == zero:
+            return zero
+        if left == unit:
+            return right
+        if right == unit:
+            return left
+        return type(f)(left, right)
+    if isinstance(f, Binary):
+        return type(f)(_fold(f.left), _fold(f.right))
+    if isinstance(f, (Next, Eventually, Always)):
+        return type(f)(_fold(f.arg))
     return f
 
 
