@@ -76,7 +76,8 @@ def test_a_new_witness_source_is_one_class_in_the_registry(monkeypatch):
     world = World.from_dict({**WORLD, "obstacles": [], "regions": {"goal": {"box": [[3, 4], [1, 2]]}}})
     p = ltlplan.plan(world, "F goal", timeout=30)  # the timing search has no witness: the exact search plans
     assert seen and p.status == "sat" and p.stats.first_horizon is None and p.stats.iterations > 0
-    assert [type(s).__name__ for s in sources.SOURCES] == ["ProductWitness", "CoastingWitness", "TouchingWitness"]
+    assert [type(s).__name__ for s in sources.SOURCES] == ["BoundedWitness", "ProductWitness", "CoastingWitness",
+                                                         "TouchingWitness"]
     assert set(map(type, sources.SOURCES)) == _subclasses(sources.WitnessSource)
 
 

@@ -124,3 +124,47 @@ def test_a_region_to_stay_in_for_one_sample_is_touched_not_crossed(spec):
     assert plan.status == "sat"
     word = [set(lab) for lab in plan.labels]
     assert all(not ("p2" in a and "p2" in b) for a, b in itertools.pairwise(word))  # never two samples in p2
+
+
+#: A start on o0's top face at 1.6 m/s with a position bound x <= 3.069 (from the refutation sweep): the product's
+#: witness goes round o0's right side, wholly beyond the bound, and the timing search failed on it for 4 s.
+BOUNDED = {"workspace": {"box": [[0.0, 4.9], [0.0, 8.8]]}, "obstacles": [{"name": "o0", "box": [[2.512, 3.775], [3.826, 5.84]]}],
+           "regions": {"goal": {"box": [[1.285, 3.001], [0.034, 2.461]]}, "a": {"box": [[2.547, 4.495], [3.703, 5.946]]},
+                       "b": {"box": [[0.162, 2.368], [1.689, 4.035]]}, "bad": {"box": [[0.067, 4.842], [7.206, 7.24]]}},
+           "robot": {"model": "double_integrator", "dt": 0.25, "x0": [3.069, 5.84, -1.409, 0.835], "u_max": 2.0,
+                     "state_bounds": [[None, 3.069], [None, None], [None, None], [None, None]]}}
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-1, 6), st.floats(-1, 6), st.floats(0, 5), st.floats(0, 5))
+def test_beyond_bounds_are_the_cells_no_point_within_the_bounds_can_lie_in(x0, y0, w, h):
+    from types import SimpleNamespace
+
+    from ltlplan.planner.witnesses import beyond_bounds
+
+    cell = Cell(0, A=np.array([[1.0, 0], [-1, 0], [0, 1], [0, -1]]), b=np.array([x0 + w, -x0, y0 + h, -y0]),
+                vertices=np.array([[x0, y0], [x0 + w, y0], [x0 + w, y0 + h], [x0, y0 + h]]), labels=frozenset())
+    robot = SimpleNamespace(position=(0, 1), state_bounds=np.array([[-np.inf, 2.0], [1.0, np.inf], [-1, 1], [-1, 1]]))
+    meets = x0 <= 2.0 + 1e-9 and y0 + h >= 1.0 - 1e-9  # the box [x0, x0+w] x [y0, y0+h] meets x <= 2, y >= 1
+    assert (0 in beyond_bounds([cell], robot, tol=1e-9)) == (not meets)
+
+
+def test_a_witness_within_the_position_bounds_is_timed_first():
+    from ltlplan.planner.witnesses import beyond_bounds
+    from ltlplan.verify import verify_plan
+
+    world = World.from_dict(BOUNDED)
+    graph = ltlplan.abstract(world)
+    beyond = beyond_bounds(graph.cells, world.robot, tol=1e-9)
+    assert beyond and all(np.all(graph.cells[c].vertices[:, 0] > 3.069) for c in beyond)
+    from tests.test_planner_braking import context
+    from ltlplan.planner import sources
+
+    ctx, state = context(world, "F goal")
+    product = sources.witness(ctx, state)
+    assert beyond.intersection(product.cells)  # round o0's right side
+    bounded = sources.BoundedWitness().find(ctx, state, product)
+    assert bounded is not None and not beyond.intersection(bounded.witness.cells)
+    assert sources.BoundedWitness().find(ctx, state, bounded.witness) is None  # nothing to avoid: no new witness
+    result = ltlplan.plan(world, "F goal", timeout=30)
+    assert result.status == "sat" and verify_plan(result, world, "F goal").ok

@@ -8,6 +8,8 @@ run's first stage (:func:`witness`); over the proof graph of
 (:func:`graph_proof`).  The timing search flies witnesses from the
 :data:`SOURCES`, in order, until one verifies:
 
+* :class:`BoundedWitness`: when the product's witness passes cells wholly
+  beyond a position bound, a witness without them;
 * :class:`ProductWitness`: the cell graph's own witness;
 * :class:`CoastingWitness`: a witness that starts with the cells the robot's
   quickest stop passes (a moving start), with the stop's durations;
@@ -32,7 +34,7 @@ from ltlplan.planner.emptiness import proof_graph
 from ltlplan.planner.endings import endings
 from ltlplan.planner.timing import collapse
 from ltlplan.verify import geometry_tolerance
-from ltlplan.planner.witnesses import avoiding_graph, prefixed_graph, short_passes
+from ltlplan.planner.witnesses import avoiding_graph, beyond_bounds, prefixed_graph, short_passes
 from ltlplan.planner.words import duration_guide
 from ltlplan.spec import atoms
 from ltlplan.spec.formula import Formula
@@ -116,6 +118,41 @@ class ProductWitness(WitnessSource):
         return Candidate(witness)
 
 
+class BoundedWitness(WitnessSource):
+    """A witness over the cells that can hold a sample within the robot's position bounds, where the product's cannot.
+
+    A position state bound holds at the samples (docs/world-format.md) and the
+    cell graph does not know it, so the product's witness may pass a cell that
+    lies wholly beyond a bound (a route around an obstacle on the bound's far
+    side), whose timing then fails on the bound's rows.  This graph drops such
+    cells (:func:`~ltlplan.planner.witnesses.beyond_bounds`); each of its runs is one of the cell graph's, so
+    it only guides.  None without such a cell on the product's witness, or
+    without a run that avoids them.
+    """
+
+    def find(self, ctx, state, witness):
+        beyond = beyond_bounds(ctx.cells, ctx.robot, tol=geometry_tolerance(ctx.world))
+        if not beyond.intersection(witness.cells):
+            return None
+        adjacency, starts = within_bounds(ctx, beyond)
+        with clock(state.tally, "time_automaton_s"):
+            try:
+                found = witness_in(ctx, state.deadline, adjacency, ctx.labels, starts) if starts else None
+            except SizeLimitReached:  # a witness of the other kind is an option, not a verdict
+                return None
+        return None if found is None else Candidate(found)
+
+
+def within_bounds(ctx: RunContext, beyond=None) -> tuple[list[tuple[int, ...]], list[int]]:
+    """The cell graph's adjacency and start cells without the cells ``beyond`` the position bounds (default: all such)."""
+    if beyond is None:
+        beyond = beyond_bounds(ctx.cells, ctx.robot, tol=geometry_tolerance(ctx.world))
+    if not beyond:
+        return list(ctx.adjacency), list(ctx.initial)
+    adjacency = [() if c in beyond else tuple(n for n in nbrs if n not in beyond) for c, nbrs in enumerate(ctx.adjacency)]
+    return adjacency, [c for c in ctx.initial if c not in beyond]
+
+
 class CoastingWitness(WitnessSource):
     """A witness that starts with the cells the robot's quickest stop passes, and the stop's durations of them.
 
@@ -132,7 +169,8 @@ class CoastingWitness(WitnessSource):
                 if stop is None:
                     return None
                 visits, counts = stop
-                found = witness_in(ctx, state.deadline, *prefixed_graph(ctx.adjacency, ctx.labels, visits))
+                adjacency, _ = within_bounds(ctx)  # the stop's samples keep the bounds; the rest should too
+                found = witness_in(ctx, state.deadline, *prefixed_graph(adjacency, ctx.labels, visits))
             except SizeLimitReached:  # a witness of the other kind is an option, not a verdict
                 return None
         if found is None:
@@ -186,4 +224,4 @@ class TouchingWitness(WitnessSource):
 
 
 #: The witness sources, in the order the timing search tries them.
-SOURCES: tuple[WitnessSource, ...] = (ProductWitness(), CoastingWitness(), TouchingWitness())
+SOURCES: tuple[WitnessSource, ...] = (BoundedWitness(), ProductWitness(), CoastingWitness(), TouchingWitness())

@@ -81,6 +81,24 @@ def avoiding_graph(adjacency, labels, initial, banned):
     return adj, [labels[c] for c in cell_of], starts, np.asarray(cell_of, dtype=int)
 
 
+def beyond_bounds(cells, robot, *, tol: float) -> frozenset[int]:
+    """The cells no sample can lie in: every vertex beyond one of the robot's position bounds by more than ``tol``."""
+    bounds = getattr(robot, "state_bounds", None)
+    if bounds is None:
+        return frozenset()
+    B = np.asarray(bounds, dtype=float)[list(robot.position)]
+    lo = np.where(np.isnan(B[:, 0]), -np.inf, B[:, 0])
+    hi = np.where(np.isnan(B[:, 1]), np.inf, B[:, 1])
+    if not (np.isfinite(lo).any() or np.isfinite(hi).any()):
+        return frozenset()
+    out = set()
+    for i, cell in enumerate(cells):
+        V = np.asarray(cell.vertices, dtype=float)
+        if np.any(np.all(V > hi + tol, axis=0) | np.all(V < lo - tol, axis=0)):
+            out.add(i)
+    return frozenset(out)
+
+
 def touching(a, b, tol: float) -> bool:
     """Whether the closed convex cells a and b meet (a common face, edge or vertex), within ``tol``.
 
