@@ -88,7 +88,7 @@ def solve(ctx: RunContext, state: RunState, options) -> Outcome:
             return gave_up(ctx, exc.stage, 0)
         if upper is not None and options.mode == "first":
             return upper
-        if upper is None and options.mode == "first" and (fast := _braked(ctx, state, options)) is not None:
+        if upper is None and (fast := _braked(ctx, state, options)) is not None:
             return fast
     outcome = exact_search(ctx, state, upper, options)
     if isinstance(outcome, Proven) and not outcome.real:
