@@ -45,21 +45,18 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.optimize import linprog
 
 from ltlplan.abstraction.graph import abstract
 from ltlplan.continuous import check, explain
-from ltlplan.continuous.candidate import XCOL
-from ltlplan.continuous.lp import CandidateSolver, System, effort_cost, system_bounds
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.continuous.session import LpSession
 from ltlplan.discrete.product import graph_satisfiable
-from ltlplan.discrete.team import Count, TeamCandidate, TeamEncoder, cell_geometry, normals, robot_graph
+from ltlplan.discrete.team import Count, TeamCandidate, TeamEncoder, cell_geometry, robot_graph
 from ltlplan.errors import SizeLimitReached, SolverError, TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN, StoppedIn
 from ltlplan.planner.emptiness import letters_of, proof_graph
 from ltlplan.planner.lemmas import LemmaStore
+from ltlplan.planner.team_lp import coupled_lp, steer
 from ltlplan.planner.team_proof import UNSAT_SEPARATION, separation_proof
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, PlanStats, TeamPlan
 from ltlplan.planner.start import drift, forced_cells, initial_cells
@@ -67,7 +64,6 @@ from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms
 from ltlplan.spec.formula import Formula
 from ltlplan.world.fingerprint import fingerprint
-from ltlplan.world.paths import ARC_MODELS, control_points
 from ltlplan.world.team import regions_of, team_letter
 
 #: The largest product of the robots' proof graphs the unsat check builds (nodes).
@@ -169,104 +165,6 @@ def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline:
     return enc
 
 
-def _state_columns(lp) -> dict[tuple[int, int], int]:
-    """(step, state coordinate) -> column of a sparse-form candidate LP."""
-    cols = np.flatnonzero(lp.col_kind == XCOL)
-    return {(int(lp.col_step[c]), int(lp.layout.coord[c])): int(c) for c in cols}
-
-
-def control_rows(robot, columns: dict, t: int) -> list[dict[int, np.ndarray]]:
-    """Each control point of robot's piece t as {column: coefficient vector over position axes} (linear in x)."""
-    pos = list(robot.position)
-    w = len(pos)
-    start = {columns[(t, q)]: np.eye(w)[a] for a, q in enumerate(pos)}
-    end = {columns[(t + 1, q)]: np.eye(w)[a] for a, q in enumerate(pos)}
-    if robot.model not in ARC_MODELS:
-        return [start, end]
-    middle = dict(start)
-    for a, q in enumerate(pos):
-        middle[columns[(t, w + q)]] = 0.5 * float(robot.dt) * np.eye(w)[a]
-    return [start, middle, end]
-
-
-def coupled_lp(robots: dict[str, RobotSetup], cand: TeamCandidate, d: float, dim: int, upto: int | None = None,
-               pinned: dict | None = None):
-    """One LP over all robots with the separation rows of ``cand``'s sides: each robot's (X, U), or None if infeasible.
-
-    Each robot's block is its own candidate LP (sparse form) with its bounds; the rows ``n_σᵀ (q_i − q_j) ≥ d``
-    join robots i and j at every control point of each step with a side.  ``upto``: only samples 0..upto, the
-    steps before it and their sides (no closure): the prefix's LP.  ``pinned``: robots whose run is fixed,
-    ``{name: (robot, X)}`` with X its states (at least ``cand.bound + 1`` rows): they have no columns, their
-    control points are constants on the rows' right-hand side.
-    """
-    pinned = pinned or {}
-    ns = normals(dim)
-    blocks, lps, bounds, costs, offsets, columns = [], {}, {}, [], {}, {}
-    total = 0
-    for name, r in robots.items():
-        solver = CandidateSolver.of(r.session, cand.cells[name], cand.loop)
-        lp = solver.lp_for(0)
-        if upto is None:
-            system = System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)
-        else:
-            system = System(frozenset(range(upto + 1)), use_x0=True, closure=False)
-        lps[name], bounds[name] = lp, system_bounds(lp, r.problem, system)
-        blocks.append(lp.matrix)
-        costs.append(effort_cost(lp))
-        offsets[name], columns[name] = total, _state_columns(lp)
-        total += lp.num_cols
-    rows, lo = [], []
-    for (i, j, t), k in sorted(cand.sides.items()):
-        if upto is not None and t >= upto:
-            continue
-        if i in pinned and j in pinned:  # two fixed runs: nothing to choose (the verifier judges them)
-            continue
-        for pi, pj in zip(_control(robots, pinned, columns, i, t), _control(robots, pinned, columns, j, t)):
-            row, rhs = np.zeros(total), d
-            for sign, name, point in ((1.0, i, pi), (-1.0, j, pj)):
-                if name in pinned:
-                    rhs -= sign * float(ns[k] @ point)
-                    continue
-                for c, v in point.items():
-                    row[offsets[name] + c] += sign * (ns[k] @ v)
-            rows.append(row)
-            lo.append(rhs)
-    A = sp.vstack([sp.block_diag(blocks, format="csr")] + ([sp.csr_matrix(np.array(rows))] if rows else []))
-    row_lo = np.concatenate([bounds[n][0] for n in robots] + [np.array(lo)])
-    row_hi = np.concatenate([bounds[n][1] for n in robots] + [np.full(len(lo), np.inf)])
-    col_lo = np.concatenate([bounds[n][2] for n in robots])
-    col_hi = np.concatenate([bounds[n][3] for n in robots])
-    eq = row_lo == row_hi
-    up, down = ~eq & np.isfinite(row_hi), ~eq & np.isfinite(row_lo)
-    A_ub = sp.vstack([A[np.flatnonzero(up)], -A[np.flatnonzero(down)]])
-    b_ub = np.concatenate([row_hi[up], -row_lo[down]])
-    res = linprog(np.concatenate(costs), A_ub=A_ub, b_ub=b_ub, A_eq=A[np.flatnonzero(eq)], b_eq=row_lo[eq],
-                  bounds=list(zip(np.where(np.isfinite(col_lo), col_lo, None), np.where(np.isfinite(col_hi), col_hi, None))),
-                  method="highs")
-    if res.status == 2:
-        return None
-    if res.status != 0:
-        raise SolverError(f"the coupled LP ended with status {res.status}: {res.message}")
-    out = {}
-    for name, r in robots.items():
-        lp = lps[name]
-        values = res.x[offsets[name]: offsets[name] + lp.num_cols].copy()
-        X0 = (lp.col_kind == XCOL) & (lp.col_step == 0)
-        values[X0] = r.robot.x0[lp.layout.coord[X0]]
-        X, U = lp.recover(values)
-        X[0] = r.robot.x0
-        out[name] = (X, U)
-    return out
-
-
-def _control(robots, pinned, columns, name: str, t: int) -> list:
-    """Robot ``name``'s control points of piece t: {column: coefficients} for a robot of the LP, points if pinned."""
-    if name not in pinned:
-        return control_rows(robots[name].robot, columns[name], t)
-    robot, X = pinned[name]
-    return list(control_points(robot, X, t))
-
-
 def separation_lemma(robots: dict[str, RobotSetup], enc: TeamEncoder, cand: TeamCandidate, world,
                      pinned: dict | None = None) -> int:
     """Exclude the shortest prefix of ``cand`` whose coupled LP is infeasible; return the LPs solved.
@@ -335,8 +233,12 @@ def team_plan(world, robots: dict[str, RobotSetup], cand: TeamCandidate, traject
 
 def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tally, *, spec: str, semantics: str,
            samples_only: bool, explain_method: str, deadline: float, pinned: dict | None = None,
-           assumptions: tuple[int, ...] = ()) -> TeamPlan | None:
+           assumptions: tuple[int, ...] = (), steered: bool = False) -> TeamPlan | None:
     """The lazy loop at bound K: a verified team plan, or None when bound K has no candidate left.
+
+    ``steered``: the sides are chosen by :func:`~ltlplan.planner.team_lp.steer` instead of SAT, and a candidate
+    it cannot keep apart (or whose plan the verifier rejects) has its cells and loop blocked for every side
+    choice — a fast incomplete mode (the blocks are no lemmas: the encoder must not decide anything else).
 
     ``assumptions``: literals every candidate of this call keeps (None then says: none left with them).
 
@@ -368,7 +270,16 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
             own[name] = (result.states, result.inputs)
         if refuted:
             continue
-        if cand.sides:
+        if cand.sides and steered:
+            found = steer(robots, cand, own, world.separation, world.dim, pinned=fixed)
+            tally.coupled_lps += found.lps
+            tally.lp_calls += found.lps
+            if found.trajectories is None:  # no lemma: the sides were a guess; the cells leave this search only
+                enc.block_team(replace(cand, sides={}))
+                tally.blocked += 1
+                continue
+            own, cand = found.trajectories, replace(cand, sides=found.sides)
+        elif cand.sides:
             tally.coupled_lps += 1
             tally.lp_calls += 1
             own = coupled_lp(robots, cand, world.separation, world.dim, pinned=fixed)
@@ -381,7 +292,7 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
         if verdict.ok:
             return plan
         tally.failures.append(verdict.violation)
-        enc.block_team(cand)
+        enc.block_team(replace(cand, sides={}) if steered else cand)
         tally.blocked += 1
 
 

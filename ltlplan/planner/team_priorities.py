@@ -31,6 +31,8 @@ MAX_DELAY = 12
 #: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
 #: leaves time for the retry in another order and for the joint search).
 ROBOT_SHARE = 0.15
+#: How many conflict partners a robot that cannot be repaired alone is repaired together with, one at a time.
+PARTNERS = 2
 #: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
 SAMPLE_SLACK = 0.99
 #: How a violation list says that the deadline stopped the scheduling.
@@ -86,11 +88,8 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
             chosen[name] = trial
             continue
         if can_repair and k and time.perf_counter() < deadline:
-            now = time.perf_counter()
-            team = repair(sub, name, conjunction(parts[name]), {n: settled(p) for n, p in chosen.items()},
-                          plans[name], check=check, spec=spec, samples_only=samples_only,
-                          explain_method=explain_method, deadline=now + ROBOT_SHARE * (deadline - now),
-                          tally=tally, graphs=graphs)
+            team = _repaired(sub, name, chosen, plans, parts, check=check, spec=spec, samples_only=samples_only,
+                             explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs)
             if team is not None:
                 repaired.append(name)
                 chosen = dict(team.robots)
@@ -99,6 +98,49 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
                             f"{', '.join(map(repr, chosen))}")
         return None, tuple(repaired), name if time.perf_counter() < deadline else None
     return team, tuple(repaired), None
+
+
+def _repaired(world, name: str, chosen: dict[str, Plan], plans: dict[str, Plan], parts: dict[str, list[Formula]], *,
+              check: Formula, spec: str, samples_only: bool, explain_method: str, deadline: float, tally: Tally,
+              graphs: dict) -> TeamPlan | None:
+    """Robot ``name`` planned again around the ``chosen`` robots' runs, else together with a robot it meets.
+
+    First alone (:func:`~ltlplan.planner.team_repair.repair` with the chosen runs pinned); when that fails, the
+    pair of ``name`` and each of its first :data:`PARTNERS` conflict partners (:func:`partners`) planned
+    together, the other chosen runs pinned: a robot boxed in by an earlier one's run is freed when that robot
+    may yield too.  Each try takes at most :data:`ROBOT_SHARE` of the time left.
+    """
+    pinned = {n: settled(p) for n, p in chosen.items()}
+    tries = [(name,)] + [(other, name) for other in partners(chosen, name, plans[name], world)[:PARTNERS]]
+    for free in tries:
+        now = time.perf_counter()
+        if now > deadline:
+            return None
+        team = repair(world, {n: plans[n] for n in free}, conjunction([c for n in free for c in parts[n]]),
+                      {n: p for n, p in pinned.items() if n not in free}, check=check, spec=spec,
+                      samples_only=samples_only, explain_method=explain_method,
+                      deadline=now + ROBOT_SHARE * (deadline - now), tally=tally, graphs=graphs)
+        if team is not None:
+            return team
+    return None
+
+
+def partners(chosen: dict[str, Plan], name: str, plan: Plan, world) -> list[str]:
+    """The ``chosen`` robots that robot ``name``'s own ``plan`` comes closer than the separation to, first met first.
+
+    Judged at the samples of the team of ``chosen`` and ``plan`` on one horizon (:func:`combine`); the robots
+    never that close follow, nearest first (a conflict between samples is then the likeliest one).
+    """
+    team, _ = combine({**chosen, name: plan}, world, spec="", semantics="ltl", free_end=False)
+    if team is None:
+        return list(chosen)
+    pos = {n: np.asarray(p.states, float)[:, list(world.robots[n].position)] for n, p in team.robots.items()}
+    order = []
+    for other in chosen:
+        gap = np.linalg.norm(pos[name] - pos[other], axis=1)
+        close = np.flatnonzero(gap < world.separation)
+        order.append((int(close[0]) if len(close) else len(gap), float(gap.min()), other))
+    return [other for *_, other in sorted(order)]
 
 
 def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula, *, spec: str, semantics: str,

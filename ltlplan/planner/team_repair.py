@@ -52,10 +52,10 @@ import time
 import numpy as np
 
 from ltlplan.abstraction.graph import abstract
-from ltlplan.discrete.team import Geometry, TeamEncoder, cell_geometry, robot_graph
+from ltlplan.discrete.team import Geometry, TeamEncoder, cell_geometry, normals, robot_graph
 from ltlplan.errors import SolverError, TimeLimitReached
 from ltlplan.planner.emptiness import letters_of
-from ltlplan.planner.team_joint import Tally, decide, setup
+from ltlplan.planner.team_joint import CLASH_SHARE, Tally, decide, setup
 from ltlplan.planner.team_runs import continued, continued_index
 from ltlplan.plans import Plan, TeamPlan
 from ltlplan.spec.formula import Formula
@@ -109,19 +109,26 @@ def run_graph(p: Plan, robot) -> tuple[tuple, list[np.ndarray]]:
             [np.unique(np.asarray(points[n], float), axis=0) for n in nodes])
 
 
-def pair_geometry(runs: dict[str, list[np.ndarray]], cells: list[np.ndarray], name: str, d: float,
-                  dim: int) -> Geometry:
-    """The separation :class:`~ltlplan.discrete.team.Geometry` of the pairs (j, ``name``), j the pinned robots.
+def pair_geometry(runs: dict[str, list[np.ndarray]], cells: dict[str, list[np.ndarray]], d: float, dim: int,
+                  polytopes: dict | None = None, *, deadline: float | None = None) -> Geometry:
+    """The separation :class:`~ltlplan.discrete.team.Geometry` of the pairs with a free robot.
 
-    ``runs[j]``: the vertices of robot j's :func:`run_graph` nodes; ``cells``: robot ``name``'s cells' vertices.
-    No other pair gets side variables.
+    ``runs[j]``: the vertices of pinned robot j's :func:`run_graph` nodes; ``cells[i]``: free robot i's cells'
+    vertices.  Every pair (j, i) of a pinned and a free robot, and every pair of free robots (the latter with
+    the clash clauses of ``polytopes``, reached before ``deadline``); two pinned robots get no side variables.
     """
-    near, sides, apart, num = {}, {}, {}, 0
-    for j, nodes in runs.items():
-        g = cell_geometry([j, name], {j: nodes, name: cells}, d, dim)
-        num = g.num_sides
-        near[(j, name)], sides[(j, name)], apart[(j, name)] = g.near[(j, name)], g.sides[(j, name)], g.apart[(j, name)]
-    return Geometry(near, sides, apart, num, {})
+    near, sides, apart, clash, num = {}, {}, {}, {}, len(normals(dim))
+    for i, vertices in cells.items():
+        for j, nodes in runs.items():
+            g = cell_geometry([j, i], {j: nodes, i: vertices}, d, dim)
+            near[(j, i)], sides[(j, i)], apart[(j, i)] = g.near[(j, i)], g.sides[(j, i)], g.apart[(j, i)]
+    if len(cells) > 1:
+        g = cell_geometry(list(cells), cells, d, dim, polytopes, deadline=deadline)
+        near.update(g.near)
+        sides.update(g.sides)
+        apart.update(g.apart)
+        clash.update(g.clash)
+    return Geometry(near, sides, apart, num, clash)
 
 
 def in_cells(plan: Plan, graph, robot) -> bool:
@@ -149,39 +156,28 @@ def own_cells(enc: TeamEncoder, name: str, own: Plan, K: int) -> tuple[int, ...]
     return tuple(enc.robot_cell_lit(name, t, c) for t, c in enumerate(cells))
 
 
-def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, *, check: Formula, spec: str,
+def repair(world, free: dict[str, Plan], part: Formula, pinned: dict[str, Plan], *, check: Formula, spec: str,
            samples_only: bool, explain_method: str, deadline: float, tally: Tally,
            graphs: dict | None = None) -> TeamPlan | None:
-    """Robot ``name``'s part planned against the ``pinned`` robots' runs (module docstring): a verified team plan.
+    """The ``free`` robots' parts planned together against the ``pinned`` robots' runs (module docstring).
 
-    ``world``: the team of the pinned robots and ``name``; ``part``: robot ``name``'s conjuncts (``name.r``
-    atoms); ``own``: robot ``name``'s own plan (its bound is the first tried); ``deadline``: when to give up (a
-    ``time.perf_counter()`` instant); ``check``: the formula the team plan must pass (every robot's conjuncts);
-    ``graphs``: a cache of the robots' cell graphs (filled here).  The ``pinned`` plans must be lassos.  None
-    when no plan was found by the last bound, the deadline or an LP failure (the counts are in ``tally``).
+    ``world``: the team of the pinned and the free robots; ``free``: each free robot's own plan (their bound is
+    the first tried, their cells the first assumed); ``part``: the free robots' conjuncts (``name.r`` atoms);
+    ``deadline``: when to give up (a ``time.perf_counter()`` instant); ``check``: the formula the team plan
+    must pass (every robot's conjuncts); ``graphs``: a cache of the robots' cell graphs (filled here).  The
+    ``pinned`` plans must be lassos.  Returns a verified team plan, or None when no plan was found by the last
+    bound, the deadline or an LP failure (the counts are in ``tally``).
     """
     graphs = {} if graphs is None else graphs
-    if name not in graphs:
-        graphs[name] = abstract(world.view(name))
-    me = setup(world, name, part, samples_only=samples_only, deadline=deadline, graph=graphs[name])
-    runs = {n: run_graph(p, world.robots[n]) for n, p in pinned.items()}
-    lists = {n: robot_graph(adjacency, [()] * len(vertices), (0,)) for n, (adjacency, vertices) in runs.items()}
-    lists[name] = robot_graph(me.graph.adjacency, letters_of(me.graph.labels, me.regions), me.initial)
-    geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()},
-                             [np.asarray(c.vertices, float) for c in me.graph.cells], name, world.separation,
-                             world.dim) if world.separation > 0 else None
-    fits = in_cells(own, me.graph, world.robots[name])
-    lo = first_bound(pinned, own.horizon)
+    for n in free:
+        if n not in graphs:
+            graphs[n] = abstract(world.view(n))
+    me = {n: setup(world, n, part, samples_only=samples_only, deadline=deadline, graph=graphs[n]) for n in free}
+    lo = first_bound(pinned, max(p.horizon for p in free.values()))
     try:
-        fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
-        with TeamEncoder(lists, part, geometry=geometry, fixed=fixed) as enc:
-            for t, allowed in me.forced.items():
-                for c in set(range(len(me.graph.cells))) - set(allowed):
-                    enc.add_clause([-enc.robot_cell_lit(name, t, c)])
+        with _encoder(world, me, part, pinned, deadline=deadline) as enc:
             closed: set[int] = set()
-            # robot name's own cells (started late) at every bound first: only the sides and the timing in
-            # them change; then any cells, each bound again
-            for own_first in ((True, False) if fits else (False,)):
+            for keep in _assumed(world, me, free):
                 for K in range(lo, lo + REPAIR_EXTRA + 1):
                     if time.perf_counter() > deadline:
                         return None
@@ -192,16 +188,53 @@ def repair(world, name: str, part: Formula, pinned: dict[str, Plan], own: Plan, 
                         for l in sorted(set(range(K)) - set(allowed)):
                             enc.add_clause([-enc.loop_lit(K, l)])
                         closed.add(K)
-                    tally.lemmas += me.store.extend_to(enc.robot(name), K)
+                    for n, r in me.items():
+                        tally.lemmas += r.store.extend_to(enc.robot(n), K)
                     runs = {n: continued(p, world.robots[n], K) for n, p in pinned.items()}
-                    plan = decide(world, {name: me}, enc, check, K, tally, spec=spec, semantics="ltl",
+                    assumptions = tuple(lit for n in keep for lit in own_cells(enc, n, free[n], K))
+                    plan = decide(world, me, enc, check, K, tally, spec=spec, semantics="ltl",
                                   samples_only=samples_only, explain_method=explain_method, deadline=deadline,
-                                  pinned=runs, assumptions=own_cells(enc, name, own, K) if own_first else ())
+                                  pinned=runs, assumptions=assumptions, steered=True)
                     if plan is not None:
                         return plan
     except (TimeLimitReached, SolverError):
         return None
     return None
+
+
+def _assumed(world, me: dict, free: dict[str, Plan]) -> list[tuple[str, ...]]:
+    """The free robots whose own cells each round assumes: all of them, then all but the last, ..., then none.
+
+    A conflict is usually passing someone in a shared cell, and a search over all cell paths pays an LP
+    refutation for each path its dynamics cannot follow; so the robots keep their own cells (the LP moves them
+    aside or holds them back) before, one robot at a time from the last, they may take any.  A robot whose own
+    plan's cells do not hold its samples (:func:`in_cells`) is never assumed.
+    """
+    fits = [n for n in free if in_cells(free[n], me[n].graph, world.robots[n])]
+    return [tuple(fits[:k]) for k in range(len(fits), -1, -1)]
+
+
+def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadline: float) -> TeamEncoder:
+    """The repair's encoder: the pinned robots' run graphs fixed to their nodes, the free robots' cell graphs."""
+    runs = {n: run_graph(p, world.robots[n]) for n, p in pinned.items()}
+    lists = {n: robot_graph(adjacency, [()] * len(vertices), (0,)) for n, (adjacency, vertices) in runs.items()}
+    for n, r in me.items():
+        lists[n] = robot_graph(r.graph.adjacency, letters_of(r.graph.labels, r.regions), r.initial)
+    geometry = None
+    if world.separation > 0:
+        cells = {n: [np.asarray(c.vertices, float) for c in r.graph.cells] for n, r in me.items()}
+        polytopes = {n: [(np.asarray(c.A, float), np.asarray(c.b, float)) for c in r.graph.cells]
+                     for n, r in me.items()}
+        clash_deadline = time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter())
+        geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()}, cells, world.separation,
+                                 world.dim, polytopes, deadline=clash_deadline)
+    fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
+    enc = TeamEncoder(lists, part, geometry=geometry, fixed=fixed)
+    for n, r in me.items():
+        for t, allowed in r.forced.items():
+            for c in set(range(len(r.graph.cells))) - set(allowed):
+                enc.add_clause([-enc.robot_cell_lit(n, t, c)])
+    return enc
 
 
 __all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA"]
