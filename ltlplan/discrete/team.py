@@ -200,6 +200,7 @@ class TeamEncoder(BmcEncoder):
         self._blocks = {name: range(self.offsets[name], self.offsets[name] + self.sizes[name]) for name in self.names}
         self._count_lits: dict[tuple[str, int], int] = {}
         self._side_lits: dict[tuple[str, str, int], tuple[int, ...]] = {}
+        self._within: dict[tuple, int] = {}
         super().__init__(adjacency, labels, initial, formula, witnesses="lasso", **options)
 
     # -- path: one cell per robot ------------------------------------------------------------------
@@ -283,6 +284,18 @@ class TeamEncoder(BmcEncoder):
     def side_lit(self, i: str, j: str, t: int, k: int) -> int:
         """The literal "robots i and j keep side k on step t" (the step must have side variables)."""
         return self._side_lits[(i, j, t)][k]
+
+    def within(self, name: str, allowed: Collection[int], upto: int) -> int:
+        """A literal that, assumed, keeps robot ``name`` in its cells ``allowed`` at every sample 0..``upto``."""
+        key = ("within", name, tuple(sorted(int(c) for c in allowed)))
+        lit = self._new(*key)
+        keep = set(key[2])
+        for t in range(self._within.get(key, -1) + 1, upto + 1):
+            for c in range(self.sizes[name]):
+                if c not in keep:
+                    self._add([-lit, -self.robot_cell_lit(name, t, c)])
+        self._within[key] = max(upto, self._within.get(key, -1))
+        return lit
 
     def robot_cell_lit(self, name: str, step: int, cell: int) -> int:
         """The literal "robot ``name`` is in its cell ``cell`` at ``step``"."""

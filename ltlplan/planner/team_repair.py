@@ -191,7 +191,7 @@ def repair(world, free: dict[str, Plan], part: Formula, pinned: dict[str, Plan],
                     for n, r in me.items():
                         tally.lemmas += r.store.extend_to(enc.robot(n), K)
                     runs = {n: continued(p, world.robots[n], K) for n, p in pinned.items()}
-                    assumptions = tuple(lit for n in keep for lit in own_cells(enc, n, free[n], K))
+                    assumptions = _assumptions(enc, keep, free, K)
                     plan = decide(world, me, enc, check, K, tally, spec=spec, semantics="ltl",
                                   samples_only=samples_only, explain_method=explain_method, deadline=deadline,
                                   pinned=runs, assumptions=assumptions, steered=True)
@@ -202,16 +202,35 @@ def repair(world, free: dict[str, Plan], part: Formula, pinned: dict[str, Plan],
     return None
 
 
-def _assumed(world, me: dict, free: dict[str, Plan]) -> list[tuple[str, ...]]:
-    """The free robots whose own cells each round assumes: all of them, then all but the last, ..., then none.
+#: How a repair round keeps a free robot near its own plan: its own cells, started late, sample by sample
+#: (only the sides and the timing within the cells change), or its own cells in any order and timing (it may
+#: wait or slow down anywhere along its route).
+LATE, ROUTE = "late", "route"
 
-    A conflict is usually passing someone in a shared cell, and a search over all cell paths pays an LP
-    refutation for each path its dynamics cannot follow; so the robots keep their own cells (the LP moves them
-    aside or holds them back) before, one robot at a time from the last, they may take any.  A robot whose own
-    plan's cells do not hold its samples (:func:`in_cells`) is never assumed.
+
+def _assumed(world, me: dict, free: dict[str, Plan]) -> list[dict[str, str]]:
+    """The rounds of a repair: for each, the free robots kept near their own plans, and how (:data:`LATE`, :data:`ROUTE`).
+
+    A conflict is usually passing or crossing someone, and a search over all cell paths pays an LP refutation
+    for each path its dynamics cannot follow; so the robots first keep their own cells started late, then their
+    own route with any timing (waiting inside the run, not only at the start), and only then, one robot at a
+    time from the last, any cells.  A robot whose own plan's cells do not hold its samples (:func:`in_cells`)
+    is never kept.
     """
     fits = [n for n in free if in_cells(free[n], me[n].graph, world.robots[n])]
-    return [tuple(fits[:k]) for k in range(len(fits), -1, -1)]
+    rounds = [{n: LATE for n in fits}] if fits else []
+    return rounds + [{n: ROUTE for n in fits[:k]} for k in range(len(fits), -1, -1)]
+
+
+def _assumptions(enc: TeamEncoder, keep: dict[str, str], free: dict[str, Plan], K: int) -> tuple[int, ...]:
+    """The SAT assumptions of one repair round at bound K (:func:`_assumed`)."""
+    out: list[int] = []
+    for n, how in keep.items():
+        if how == LATE:
+            out += own_cells(enc, n, free[n], K)
+        else:
+            out.append(enc.within(n, set(free[n].cells), K))
+    return tuple(out)
 
 
 def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadline: float) -> TeamEncoder:
