@@ -41,6 +41,8 @@ import numpy as np
 from pysat.card import CardEnc, EncType
 
 from ltlplan.discrete.bmc import BmcEncoder
+from ltlplan.errors import TimeLimitReached
+from ltlplan.options import StoppedIn
 from ltlplan.discrete.paths import check_loop
 from ltlplan.spec.formula import Formula
 
@@ -103,36 +105,44 @@ class TeamCandidate:
 
 def cell_geometry(names: Sequence[str], vertices: Mapping[str, Sequence[np.ndarray]], d: float, dim: int,
                   polytopes: Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]] | None = None, *,
-                  deadline: float | None = None) -> Geometry:
+                  deadline: float | None = None, stop: float | None = None) -> Geometry:
     """:class:`Geometry` of the robots' cells (``vertices[i][a]``: cell a's vertices, (V, dim)) for separation d.
 
     Near: the cells' axis boxes are within d in the L∞ norm (a superset of the Euclidean near pairs); sides: σ with
     ``max_a n_σᵀp − min_b n_σᵀq ≥ d``; apart: the farthest vertex pair is closer than d; with ``polytopes``
     (``(A, b)`` of each cell), clash: the side pairs no two points of the cells keep at once (an LP each), for
     the cell pairs reached before ``deadline`` (a ``time.perf_counter()`` instant; the others get no clash
-    clauses, which only weakens the pruning).
+    clauses, which only weakens the pruning).  ``stop``: past this instant no geometry is given
+    (:class:`~ltlplan.errors.TimeLimitReached`): without all its near pairs the encoder would miss sides.
     """
     ns = normals(dim)
     near, sides, apart = {}, {}, {}
     if d <= 0:
         return Geometry({}, {}, {}, len(ns))
-    boxes = {i: [(v.min(axis=0), v.max(axis=0)) for v in vertices[i]] for i in names}
-    proj = {i: [(v @ ns.T).max(axis=0) for v in vertices[i]] for i in names}
-    proj_lo = {i: [(v @ ns.T).min(axis=0) for v in vertices[i]] for i in names}
+    lows = {i: np.array([np.asarray(v, float).min(axis=0) for v in vertices[i]]).reshape(-1, dim) for i in names}
+    highs = {i: np.array([np.asarray(v, float).max(axis=0) for v in vertices[i]]).reshape(-1, dim) for i in names}
+    proj = {i: np.array([(np.asarray(v, float) @ ns.T).max(axis=0) for v in vertices[i]]).reshape(-1, len(ns))
+            for i in names}
+    proj_lo = {i: np.array([(np.asarray(v, float) @ ns.T).min(axis=0) for v in vertices[i]]).reshape(-1, len(ns))
+               for i in names}
     for i, j in itertools.combinations(names, 2):
-        n_pairs, s_pairs, a_pairs = set(), {}, set()
-        for a, (lo_a, hi_a) in enumerate(boxes[i]):
-            for b, (lo_b, hi_b) in enumerate(boxes[j]):
-                gap = float(np.max(np.maximum(lo_a - hi_b, lo_b - hi_a)))
-                if gap <= d or len(boxes[i]) * len(boxes[j]) <= MAX_SIDE_PAIRS:
-                    s_pairs[(a, b)] = frozenset(int(k) for k in np.flatnonzero(proj[i][a] - proj_lo[j][b] >= d))
-                if gap > d:
-                    continue
-                n_pairs.add((a, b))
-                va, vb = np.asarray(vertices[i][a], float), np.asarray(vertices[j][b], float)
-                far = float(np.max(np.linalg.norm(va[:, None, :] - vb[None, :, :], axis=2)))
-                if far < d:
-                    a_pairs.add((a, b))
+        if stop is not None and time.perf_counter() > stop:
+            raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
+        # the L∞ gap of every cell pair's axis boxes, and every pair's keepable sides, at once
+        gap = np.max(np.maximum(lows[i][:, None, :] - highs[j][None, :, :],
+                                lows[j][None, :, :] - highs[i][:, None, :]), axis=2, initial=-np.inf)
+        keep = proj[i][:, None, :] - proj_lo[j][None, :, :] >= d
+        every = len(lows[i]) * len(lows[j]) <= MAX_SIDE_PAIRS
+        s_pairs = {(int(a), int(b)): frozenset(int(k) for k in np.flatnonzero(keep[a, b]))
+                   for a, b in (np.ndindex(gap.shape) if every else zip(*np.nonzero(gap <= d)))}
+        n_pairs, a_pairs = set(), set()
+        for a, b in zip(*np.nonzero(gap <= d)):
+            a, b = int(a), int(b)
+            n_pairs.add((a, b))
+            va, vb = np.asarray(vertices[i][a], float), np.asarray(vertices[j][b], float)
+            far = float(np.max(np.linalg.norm(va[:, None, :] - vb[None, :, :], axis=2)))
+            if far < d:
+                a_pairs.add((a, b))
         near[(i, j)], sides[(i, j)], apart[(i, j)] = frozenset(n_pairs), s_pairs, frozenset(a_pairs)
     clash = {}
     if polytopes is not None:

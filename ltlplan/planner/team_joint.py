@@ -156,7 +156,7 @@ def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline:
         clash_deadline = None if deadline is None else (
             time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter()))
         geometry = cell_geometry(list(robots), vertices, world.separation, world.dim, polytopes,
-                                 deadline=clash_deadline)
+                                 deadline=clash_deadline, stop=deadline)
     enc = TeamEncoder(graphs, formula, counts=counts, geometry=geometry)
     for n, r in robots.items():
         for t, allowed in r.forced.items():

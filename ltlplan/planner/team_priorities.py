@@ -22,14 +22,17 @@ from ltlplan.plans import SAT, STAY, Plan, TeamPlan
 from ltlplan.spec.formula import Formula
 from ltlplan.spec.transform import conjunction
 from ltlplan.verify import verify_team_plan
+from ltlplan.verify.team import closest_approach
 from ltlplan.world import World
+from ltlplan.world.paths import control_points
 
 #: The longest team horizon the combination writes out (a lasso's period is the lcm of the robots' periods).
 MAX_TEAM_HORIZON = 20_000
 #: The most steps a robot is started late to keep clear of the robots before it (:func:`schedule`).
 MAX_DELAY = 12
-#: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
-#: leaves time for the retry in another order and for the joint search).
+#: The least share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
+#: leaves time for the retry in another order and for the joint search); with m robots still to plan it may
+#: take up to 2/m of it, at most half.
 ROBOT_SHARE = 0.15
 #: How many conflict partners a robot that cannot be repaired alone is repaired together with, one at a time.
 PARTNERS = 2
@@ -48,8 +51,8 @@ def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *
     (:func:`schedule`'s rule); when none does, :func:`~ltlplan.planner.team_repair.repair` plans it again
     against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
     robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
-    others yield to it).  Every stage stops at ``deadline``; one robot's repair at :data:`ROBOT_SHARE` of the
-    time left.
+    others yield to it).  Every stage stops at ``deadline``; one robot's repair at a share of the
+    time left (:data:`ROBOT_SHARE`, more for the last robots).
     """
     can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
     failures: list[str] = []
@@ -89,7 +92,8 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
             continue
         if can_repair and k and time.perf_counter() < deadline:
             team = _repaired(sub, name, chosen, plans, parts, check=check, spec=spec, samples_only=samples_only,
-                             explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs)
+                             explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs,
+                             share=max(ROBOT_SHARE, min(0.5, 2 / (len(order) - k))))
             if team is not None:
                 repaired.append(name)
                 chosen = dict(team.robots)
@@ -102,24 +106,25 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
 
 def _repaired(world, name: str, chosen: dict[str, Plan], plans: dict[str, Plan], parts: dict[str, list[Formula]], *,
               check: Formula, spec: str, samples_only: bool, explain_method: str, deadline: float, tally: Tally,
-              graphs: dict) -> TeamPlan | None:
+              graphs: dict, share: float = ROBOT_SHARE) -> TeamPlan | None:
     """Robot ``name`` planned again around the ``chosen`` robots' runs, else together with a robot it meets.
 
     First alone (:func:`~ltlplan.planner.team_repair.repair` with the chosen runs pinned); when that fails, the
     pair of ``name`` and each of its first :data:`PARTNERS` conflict partners (:func:`partners`) planned
     together, the other chosen runs pinned: a robot boxed in by an earlier one's run is freed when that robot
-    may yield too.  Each try takes at most :data:`ROBOT_SHARE` of the time left.
+    may yield too.  All tries together take at most ``share`` of the time left before ``deadline``.
     """
     pinned = {n: settled(p) for n, p in chosen.items()}
     tries = [(name,)] + [(other, name) for other in partners(chosen, name, plans[name], world)[:PARTNERS]]
-    for free in tries:
+    deadline = time.perf_counter() + share * max(0.0, deadline - time.perf_counter())
+    for k, free in enumerate(tries):
         now = time.perf_counter()
         if now > deadline:
             return None
         team = repair(world, {n: plans[n] for n in free}, conjunction([c for n in free for c in parts[n]]),
                       {n: p for n, p in pinned.items() if n not in free}, check=check, spec=spec,
                       samples_only=samples_only, explain_method=explain_method,
-                      deadline=now + ROBOT_SHARE * (deadline - now), tally=tally, graphs=graphs)
+                      deadline=now + (deadline - now) / max(1, len(tries) - k - (k == 0)), tally=tally, graphs=graphs)
         if team is not None:
             return team
     return None
@@ -163,8 +168,8 @@ def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula
         if team is None:
             failures.append(why)
             continue
-        close = too_close_at_samples(team, world, name)
-        if close is not None:  # the verifier would reject it too: its samples are points of the paths
+        close = too_close_at_samples(team, world, name) or too_close_on_paths(team, world, name)
+        if close is not None:  # the verifier would reject it too: its samples and pieces are the paths
             failures.append(close)
             continue
         verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
@@ -193,6 +198,30 @@ def too_close_at_samples(team: TeamPlan, world, name: str) -> str | None:
         if gap[t] < SAMPLE_SLACK * d:
             return (f"separation: robots {other!r} and {name!r} are {gap[t]:.5g} m apart at sample {t}, closer than "
                     f"the separation {d:g} m")
+    return None
+
+
+def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
+    """Why robot ``name`` is clearly too close to another robot between two samples of ``team`` (None if not).
+
+    The exact closest approach of each of its pieces to the other robot's piece on the same step
+    (:func:`~ltlplan.verify.team.closest_approach`), against :data:`SAMPLE_SLACK` times the separation: only
+    robot ``name``'s pairs, so a start delay that the verifier would reject for them costs no full verification.
+    """
+    d = world.separation
+    if d <= 0:
+        return None
+    X = {n: np.asarray(p.states, float) for n, p in team.robots.items()}
+    for other in X:
+        if other == name:
+            continue
+        for t in range(team.horizon):
+            a = control_points(world.robots[name], X[name], t)
+            b = control_points(world.robots[other], X[other], t)
+            gap, s = closest_approach(np.asarray(a, float), np.asarray(b, float))
+            if gap < SAMPLE_SLACK * d:
+                return (f"separation: robots {other!r} and {name!r} are {gap:.5g} m apart on step {t} "
+                        f"(s = {s:.3g}), closer than the separation {d:g} m")
     return None
 
 

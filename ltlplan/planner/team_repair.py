@@ -110,20 +110,22 @@ def run_graph(p: Plan, robot) -> tuple[tuple, list[np.ndarray]]:
 
 
 def pair_geometry(runs: dict[str, list[np.ndarray]], cells: dict[str, list[np.ndarray]], d: float, dim: int,
-                  polytopes: dict | None = None, *, deadline: float | None = None) -> Geometry:
+                  polytopes: dict | None = None, *, deadline: float | None = None,
+                  stop: float | None = None) -> Geometry:
     """The separation :class:`~ltlplan.discrete.team.Geometry` of the pairs with a free robot.
 
     ``runs[j]``: the vertices of pinned robot j's :func:`run_graph` nodes; ``cells[i]``: free robot i's cells'
     vertices.  Every pair (j, i) of a pinned and a free robot, and every pair of free robots (the latter with
     the clash clauses of ``polytopes``, reached before ``deadline``); two pinned robots get no side variables.
+    ``stop``: :func:`~ltlplan.discrete.team.cell_geometry`'s.
     """
     near, sides, apart, clash, num = {}, {}, {}, {}, len(normals(dim))
     for i, vertices in cells.items():
         for j, nodes in runs.items():
-            g = cell_geometry([j, i], {j: nodes, i: vertices}, d, dim)
+            g = cell_geometry([j, i], {j: nodes, i: vertices}, d, dim, stop=stop)
             near[(j, i)], sides[(j, i)], apart[(j, i)] = g.near[(j, i)], g.sides[(j, i)], g.apart[(j, i)]
     if len(cells) > 1:
-        g = cell_geometry(list(cells), cells, d, dim, polytopes, deadline=deadline)
+        g = cell_geometry(list(cells), cells, d, dim, polytopes, deadline=deadline, stop=stop)
         near.update(g.near)
         sides.update(g.sides)
         apart.update(g.apart)
@@ -246,7 +248,7 @@ def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadlin
                      for n, r in me.items()}
         clash_deadline = time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter())
         geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()}, cells, world.separation,
-                                 world.dim, polytopes, deadline=clash_deadline)
+                                 world.dim, polytopes, deadline=clash_deadline, stop=deadline)
     fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
     enc = TeamEncoder(lists, part, geometry=geometry, fixed=fixed)
     for n, r in me.items():
