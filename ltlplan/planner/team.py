@@ -72,6 +72,10 @@ from ltlplan.world.fingerprint import fingerprint
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
 REPAIR_SHARE = 0.6
+#: The same for a team of more than :data:`JOINT_ROBOTS` robots, whose joint search rarely ends in time.
+REPAIR_SHARE_LARGE = 0.85
+#: The largest team that leaves the joint search :data:`REPAIR_SHARE`'s rest of the time.
+JOINT_ROBOTS = 4
 #: The share of the time left the separation proof may take before the repair (:func:`_plan_parts`).
 PROOF_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
@@ -204,7 +208,8 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
     tally = Tally()
     team, failures, repaired = prioritize(
         plans, parts, world, spec=text, semantics=semantics, free_end=free_end, samples_only=samples_only,
-        max_delay=max_delay, deadline=budget.share(REPAIR_SHARE) if joint_after else budget.deadline, tally=tally,
+        max_delay=max_delay, deadline=budget.share(REPAIR_SHARE if len(world.robots) <= JOINT_ROBOTS else
+                                                   REPAIR_SHARE_LARGE) if joint_after else budget.deadline, tally=tally,
         explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)))
     if team is not None and strengthened:
         verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
