@@ -60,7 +60,7 @@ from ltlplan.plans import PlanStats
 from ltlplan.planner.team_joint import Tally, plan_joint, setup
 from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
-from ltlplan.planner.team_priorities import MAX_DELAY, TIME_LIMIT, prioritize
+from ltlplan.planner.team_priorities import JOINT_ROBOTS, MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import And, Atom, Constant, Formula
@@ -72,10 +72,9 @@ from ltlplan.world.fingerprint import fingerprint
 MAX_MESSAGES = 5
 #: The share of the time left that the delays and the repair may take before the joint search.
 REPAIR_SHARE = 0.6
-#: The same for a team of more than :data:`JOINT_ROBOTS` robots, whose joint search rarely ends in time.
+#: The same for a team of more than :data:`~ltlplan.planner.team_priorities.JOINT_ROBOTS` robots, whose joint
+#: search rarely ends in time.
 REPAIR_SHARE_LARGE = 0.85
-#: The largest team that leaves the joint search :data:`REPAIR_SHARE`'s rest of the time.
-JOINT_ROBOTS = 4
 #: The share of the time left the separation proof may take before the repair (:func:`_plan_parts`).
 PROOF_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.

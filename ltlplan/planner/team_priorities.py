@@ -30,10 +30,13 @@ from ltlplan.world.paths import control_points
 MAX_TEAM_HORIZON = 20_000
 #: The most steps a robot is started late to keep clear of the robots before it (:func:`schedule`).
 MAX_DELAY = 12
-#: The least share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
-#: leaves time for the retry in another order and for the joint search); with m robots still to plan it may
-#: take up to 2/m of it, at most half.
+#: The share of the repair's time left that one robot's repair may take (a robot that cannot be repaired
+#: leaves time for the retry in another order and for the joint search); in a team of more than
+#: :data:`JOINT_ROBOTS`, with m robots still to plan, up to 2/m of it, at most half.
 ROBOT_SHARE = 0.15
+#: The largest team whose joint search is given time after the repair as a matter of course (a larger one's
+#: rarely ends in time: its repair takes more).
+JOINT_ROBOTS = 4
 #: How many conflict partners a robot that cannot be repaired alone is repaired together with, one at a time.
 PARTNERS = 2
 #: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
@@ -52,7 +55,7 @@ def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *
     against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
     robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
     others yield to it).  Every stage stops at ``deadline``; one robot's repair at a share of the
-    time left (:data:`ROBOT_SHARE`, more for the last robots).
+    time left (:data:`ROBOT_SHARE`, more for the last robots of a large team).
     """
     can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
     failures: list[str] = []
@@ -93,7 +96,7 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
         if can_repair and k and time.perf_counter() < deadline:
             team = _repaired(sub, name, chosen, plans, parts, check=check, spec=spec, samples_only=samples_only,
                              explain_method=explain_method, deadline=deadline, tally=tally, graphs=graphs,
-                             share=max(ROBOT_SHARE, min(0.5, 2 / (len(order) - k))))
+                             share=_share(len(order), k))
             if team is not None:
                 repaired.append(name)
                 chosen = dict(team.robots)
@@ -102,6 +105,11 @@ def _pass(order, plans, parts, world, failures: list[str], graphs: dict, *, can_
                             f"{', '.join(map(repr, chosen))}")
         return None, tuple(repaired), name if time.perf_counter() < deadline else None
     return team, tuple(repaired), None
+
+
+def _share(n: int, k: int) -> float:
+    """The share of the repair's time left that robot k of n (in the pass's order) may take (:data:`ROBOT_SHARE`)."""
+    return ROBOT_SHARE if n <= JOINT_ROBOTS else max(ROBOT_SHARE, min(0.5, 2 / (n - k)))
 
 
 def _repaired(world, name: str, chosen: dict[str, Plan], plans: dict[str, Plan], parts: dict[str, list[Formula]], *,
@@ -124,7 +132,7 @@ def _repaired(world, name: str, chosen: dict[str, Plan], plans: dict[str, Plan],
         team = repair(world, {n: plans[n] for n in free}, conjunction([c for n in free for c in parts[n]]),
                       {n: p for n, p in pinned.items() if n not in free}, check=check, spec=spec,
                       samples_only=samples_only, explain_method=explain_method,
-                      deadline=now + (deadline - now) / max(1, len(tries) - k - (k == 0)), tally=tally, graphs=graphs)
+                      deadline=now + (deadline - now) / (2 if k == 0 and len(tries) > 1 else len(tries) - k), tally=tally, graphs=graphs)
         if team is not None:
             return team
     return None
