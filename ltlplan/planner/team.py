@@ -18,9 +18,9 @@ read as ``r``) is a one-robot mission in its own world (``world.view(i)``), and
   plan is judged by the team verifier (:func:`~ltlplan.verify.team.verify_team_plan`),
   the separation included.  Robot by robot (:func:`~ltlplan.planner.team_priorities.prioritize`): the fewest
   start delays that keep it clear of the robots before it (:func:`~ltlplan.planner.team_priorities.delays`),
-  else it is planned again against their fixed runs
-  (:func:`~ltlplan.planner.team_repair.repair`); a robot that cannot be
-  repaired goes first in one more pass.  When that fails too, the joint search
+  else it is planned again against their fixed runs, alone and then together
+  with a robot it meets (:func:`~ltlplan.planner.team_repair.repair`); a robot
+  that cannot be repaired goes first in one more pass.  When that fails too, the joint search
   (:func:`~ltlplan.planner.team_joint.plan_joint`) is tried: its plan, or its
   proof that none exists (``unsat``), is the answer; otherwise the answer is
   ``unknown`` (``stopped_in "separation"``, with the pair and step in

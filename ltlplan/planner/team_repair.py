@@ -1,47 +1,50 @@
-"""Prioritized repair: one robot planned again against the fixed runs of the robots before it.
+"""Prioritized repair: robots planned again, alone or in pairs, against the fixed runs of the others.
 
 When no start delay keeps robot k clear of the robots planned before it
-(:func:`ltlplan.planner.team.schedule`), :func:`repair` plans robot k's part
-again with the earlier robots' runs as moving obstacles: robot k's cells are
-free, the earlier robots' samples and control points are constants, and on
-every step where robot k may come near robot j the rows
-``n_σᵀ (q_k − p_j) ≥ d`` at the three control points keep it on a side σ that
-SAT chooses.
+(:func:`ltlplan.planner.team_priorities.delays`), :func:`repair` plans the
+*free* robots (robot k, or robot k and a robot it meets) again with the other
+robots' runs as moving obstacles: the free robots' cells are free, the pinned
+robots' samples and control points are constants, and on every step where a
+free robot may come near another robot the rows ``n_σᵀ (q_k − p_j) ≥ d`` at
+the three control points keep the pair on a side σ.
 
-Why the joint machinery and not a new encoder: the earlier robots *are* robots
+Why the joint machinery and not a new encoder: the pinned robots *are* robots
 of a :class:`~ltlplan.discrete.team.TeamEncoder`, each with a graph of its own
 samples (:func:`run_graph`: one node per sample of its run, the node's
 "vertices" the control points of the pieces at it, so its position at the
 sample lies in their hull), fixed to the node of each step (the encoder's
 ``fixed``: unit clauses, and no separation clauses for the other nodes),
 and their LP columns are replaced by their states
-(:func:`~ltlplan.planner.team_joint.coupled_lp`'s ``pinned``).  The geometry
-is then exact in time: robot k's cell a is near robot j at step t only when a
-comes within d of where j is then, and the sides a cell can keep are judged
-against those points, so a robot far away needs no side at all.  Side
-variables exist only for the pairs (j, k).  So the candidate search, the
-robot's own LP lemmas (:func:`~ltlplan.continuous.explain`), the coupled LP's
-prefix lemmas (:func:`~ltlplan.planner.team_joint.separation_lemma`) and the
-verification are the joint search's own code (:func:`~ltlplan.planner.team_joint.decide`),
-with its soundness arguments: every clause learned is a consequence of the
-pinned runs, robot k's dynamics and the separation, and every answer is
-judged by :func:`~ltlplan.verify.team.verify_team_plan`.
+(:func:`~ltlplan.planner.team_lp.coupled_lp`'s ``pinned``).  The geometry
+is then exact in time: a free robot's cell a is near robot j at step t only
+when a comes within d of where j is then, and the sides a cell can keep are
+judged against those points, so a robot far away needs no side at all.  Side
+variables exist only for the pairs with a free robot.  The candidate search,
+the robots' own LP lemmas (:func:`~ltlplan.continuous.explain`) and the
+verification are the joint search's own code (:func:`~ltlplan.planner.team_joint.decide`);
+the sides are steered (:func:`~ltlplan.planner.team_lp.steer`: chosen from
+trajectories by an LP whose side rows may break at a cost, a few rounds)
+instead of enumerated by SAT, and a candidate the steering cannot keep apart
+has its cells blocked in this repair's encoder only.  Every clause learned
+from an LP is a consequence of the pinned runs, the free robots' dynamics and
+the separation, and every answer is judged by :func:`~ltlplan.verify.team.verify_team_plan`.
 
-Horizons: the earlier robots' runs continue after their samples
+Horizons: the pinned robots' runs continue after their samples
 (:func:`~ltlplan.planner.team_runs.continued`), so at bound K the team's loop
-may only go back to an l at or after each earlier robot's loop start l_j with
+may only go back to an l at or after each pinned robot's loop start l_j with
 ``K − l`` a multiple of its period p_j (a robot at rest has p_j = 1 after
 :func:`~ltlplan.planner.team_runs.settled`); the other loop literals are
 false.  Robots without a loop (free ends, LTLf) are not repaired.  The bounds
-tried start at the larger of robot k's own first plan's bound and the earliest
-bound with an allowed loop, and go :data:`REPAIR_EXTRA` beyond it: a repair is
-a fast first mode, not a complete search (the joint search is that).  At each
-bound K robot k first keeps its own plan's cells, started K − K_own samples
-late in its start cell (SAT assumptions: only the sides and the timing within
-the cells change, the LP moves it aside or holds it back), and only when no
-bound allows that, any cells: a
-conflict is usually passing someone in a shared cell, and a search over all
-cell paths pays an LP refutation for each path its dynamics cannot follow.
+tried start at the larger of the free robots' own plans' bounds and the
+earliest bound with an allowed loop, and go :data:`REPAIR_EXTRA` beyond it:
+a repair is a fast first mode, not a complete search (the joint search is
+that).  The rounds (:func:`_assumed`): the free robots keep their own plans'
+cells started late in the start cell (SAT assumptions: the LP moves them
+aside or holds them back), then their own routes' cells with any timing
+(:meth:`~ltlplan.discrete.team.TeamEncoder.within`: waiting anywhere along the
+route), then, one robot at a time from the last, any cells: a conflict is
+usually passing or crossing someone, and a search over all cell paths pays an
+LP refutation for each path its dynamics cannot follow.
 """
 
 from __future__ import annotations
@@ -258,4 +261,5 @@ def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadlin
     return enc
 
 
-__all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA"]
+__all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA",
+           "LATE", "ROUTE"]
