@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 import ltlplan
@@ -124,12 +125,14 @@ def test_the_rows_of_a_side_keep_the_exact_closest_approach(p, q, k, d):
 # -- scenarios through ltlplan.plan ------------------------------------------------------------------
 
 
-def test_two_robots_swap_rooms_side_by_side():
-    sc = scenario("swap", 2, 0.5)
+@pytest.mark.parametrize("n", [2, 4])
+def test_robots_swap_rooms_through_one_door_by_the_repair(n):
+    """Four robots in one door: the repair steers the sides (SAT enumerating them found none in 30 s)."""
+    sc = scenario("swap", n, 0.5)
     world = World.from_dict(sc.world)
     result = ltlplan.plan(world, sc.formula, timeout=60)
     assert result.status == "sat", result.stats
-    assert result.stats.team_stage in ("repair", "joint")
+    assert result.stats.team_stage == "repair"
     assert verify_team_plan(result, world, sc.formula).ok
 
 

@@ -7,7 +7,6 @@ import time
 import numpy as np
 import pytest
 
-import ltlplan
 from benchmarks.scenarios.teams import scenario
 from ltlplan.discrete.team import TeamEncoder, cell_geometry
 from ltlplan.errors import TimeLimitReached
@@ -67,15 +66,6 @@ def test_two_free_robots_are_repaired_together():
     assert team is not None, tally.failures[-3:]
     assert set(team.robots) == {"r0", "r1"}
     assert verify_team_plan(team, world, sc.formula).ok
-
-
-def test_four_robots_swap_rooms_through_one_door_by_the_repair():
-    sc = scenario("swap", 4, 0.5)
-    world = World.from_dict(sc.world)
-    result = ltlplan.plan(world, sc.formula, timeout=60)
-    assert result.status == "sat", result.stats
-    assert result.stats.team_stage == "repair"
-    assert verify_team_plan(result, world, sc.formula).ok
 
 
 def test_within_keeps_a_robot_in_the_allowed_cells_only_while_assumed():

@@ -157,7 +157,11 @@ def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline:
             time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter()))
         geometry = cell_geometry(list(robots), vertices, world.separation, world.dim, polytopes,
                                  deadline=clash_deadline, stop=deadline)
-    enc = TeamEncoder(graphs, formula, counts=counts, geometry=geometry)
+    return forced(TeamEncoder(graphs, formula, counts=counts, geometry=geometry), robots)
+
+
+def forced(enc: TeamEncoder, robots: dict[str, RobotSetup]) -> TeamEncoder:
+    """``enc`` with each robot's forced steps (the cells its dynamics allow there) as clauses."""
     for n, r in robots.items():
         for t, allowed in r.forced.items():
             for c in set(range(len(r.graph.cells))) - set(allowed):

@@ -58,7 +58,7 @@ from ltlplan.abstraction.graph import abstract
 from ltlplan.discrete.team import Geometry, TeamEncoder, cell_geometry, normals, robot_graph
 from ltlplan.errors import SolverError, TimeLimitReached
 from ltlplan.planner.emptiness import letters_of
-from ltlplan.planner.team_joint import CLASH_SHARE, Tally, decide, setup
+from ltlplan.planner.team_joint import CLASH_SHARE, Tally, decide, forced, setup
 from ltlplan.planner.team_runs import continued, continued_index
 from ltlplan.plans import Plan, TeamPlan
 from ltlplan.spec.formula import Formula
@@ -253,12 +253,7 @@ def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadlin
         geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()}, cells, world.separation,
                                  world.dim, polytopes, deadline=clash_deadline, stop=deadline)
     fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
-    enc = TeamEncoder(lists, part, geometry=geometry, fixed=fixed)
-    for n, r in me.items():
-        for t, allowed in r.forced.items():
-            for c in set(range(len(r.graph.cells))) - set(allowed):
-                enc.add_clause([-enc.robot_cell_lit(n, t, c)])
-    return enc
+    return forced(TeamEncoder(lists, part, geometry=geometry, fixed=fixed), me)
 
 
 __all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA",
