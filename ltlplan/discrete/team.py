@@ -211,6 +211,7 @@ class TeamEncoder(BmcEncoder):
         self._count_lits: dict[tuple[str, int], int] = {}
         self._side_lits: dict[tuple[str, str, int], tuple[int, ...]] = {}
         self._within: dict[tuple, int] = {}
+        self._side_index: dict[tuple[str, str, int], dict[int, list[tuple[int, int]]]] = {}
         super().__init__(adjacency, labels, initial, formula, witnesses="lasso", **options)
 
     # -- path: one cell per robot ------------------------------------------------------------------
@@ -239,6 +240,27 @@ class TeamEncoder(BmcEncoder):
         keys = [ab for ab in items if (fa is None or ab[0] == fa) and (fb is None or ab[1] == fb)]
         return frozenset(keys) if isinstance(pairs, (set, frozenset)) else [(ab, items[ab]) for ab in keys]
 
+    def _sides_at(self, i: str, j: str, s: int):
+        """The items ((a, b), sides) of the geometry's sides of (i, j) that the robots can be in at sample s.
+
+        With a fixed robot the pairs are looked up by its cell (an index built once a pair), not filtered.
+        """
+        table = self.geometry.sides[(i, j)]
+        fa, fb = (self.fixed[n](s) if n in self.fixed else None for n in (i, j))
+        if fa is None and fb is None:
+            return table.items()
+        side, cell = (0, fa) if fa is not None else (1, fb)
+        index = self._side_index.get((i, j, side))
+        if index is None:
+            index = {}
+            for ab in table:
+                index.setdefault(ab[side], []).append(ab)
+            self._side_index[(i, j, side)] = index
+        keys = index.get(cell, ())
+        if fa is not None and fb is not None:
+            keys = [ab for ab in keys if ab[1] == fb]
+        return [(ab, table[ab]) for ab in keys]
+
     def _separation(self, t: int) -> None:
         """The side variables and clauses of step ``t → t+1`` (module docstring)."""
         g = self.geometry
@@ -263,7 +285,7 @@ class TeamEncoder(BmcEncoder):
                     for k, k2 in pairs:
                         self._add([-ca, -cb, -prev[k], -sides[k2]])
             for s in (t, t + 1):
-                for (a, b), possible in self._at(i, j, s, g.sides[(i, j)].items()):
+                for (a, b), possible in self._sides_at(i, j, s):
                     ca, cb = self.robot_cell_lit(i, s, a), self.robot_cell_lit(j, s, b)
                     if (a, b) in near:
                         self._add([-ca, -cb] + list(sides))
