@@ -79,8 +79,11 @@ class _Facets:
         got = self._boxes.get(key, False)
         if got is False:
             ring = self._prepared(c, r)
-            got = None if not ring else ((min(p[0] for p in ring), min(p[1] for p in ring)),
-                                         (max(p[0] for p in ring), max(p[1] for p in ring)))
+            if ring:
+                us, vs = zip(*ring)
+                got = ((min(us), min(vs)), (max(us), max(vs)))
+            else:
+                got = None
             self._boxes[key] = got
         return got
 
@@ -232,12 +235,16 @@ def adjacent_pairs(polys: list[Polytope], tol: float) -> list[tuple[int, int, np
         Bv[c, : len(p.b)] = p.b
     out = []
     facets = _Facets(polys, tol)
+    boxes = _facet_boxes(polys, R, Bv, tol) if w == 3 else None
     chunk = max(1, 2_000_000 // (kmax * kmax))  # bound the batch's memory
     for start in range(0, len(I), chunk):
         Ic, Jc = I[start : start + chunk], J[start : start + chunk]
         M = np.einsum("pkd,pld->pkl", R[Ic], R[Jc])
         match = (M <= -1.0 + NORMAL_TOL) & (np.abs(Bv[Ic][:, :, None] + Bv[Jc][:, None, :]) <= tol)
         pk, rk, sk = np.nonzero(match)
+        if w == 3:  # the facet pairs that surely do not meet widely enough are not intersected
+            hopeful = _maybe_wide(boxes, R, Ic[pk], rk, Jc[pk], sk, tol)
+            pk, rk, sk = pk[hopeful], rk[hopeful], sk[hopeful]
         done = -1
         for p, r, s in zip(pk.tolist(), rk.tolist(), sk.tolist()):
             if p == done:
@@ -248,6 +255,60 @@ def adjacent_pairs(polys: list[Polytope], tol: float) -> list[tuple[int, int, np
                 out.append((i, j, got[0], got[1]))
                 done = p
     return out
+
+
+def _facet_boxes(polys: list[Polytope], R: np.ndarray, Bv: np.ndarray, tol: float):
+    """Per cell and row (padded as ``R``, ``Bv``): how many vertices lie within 2 tol of the row's plane, and their box.
+
+    ``(count, lo, hi)`` with shapes (n, rows), (n, rows, 3), (n, rows, 3).
+    The vertices within tol of the plane (what :class:`_Facets` takes for
+    the facet) are among these: the products are batched here, and their
+    rounding is far below the extra tol.
+    """
+    n, kmax, w = R.shape
+    count = np.zeros((n, kmax), dtype=int)
+    lo, hi = np.full((n, kmax, w), np.inf), np.full((n, kmax, w), -np.inf)
+    vmax = max(len(p.V) for p in polys)
+    step = max(1, 4_000_000 // (vmax * kmax * w))
+    for start in range(0, n, step):
+        block = polys[start : start + step]
+        V = np.full((len(block), vmax, w), np.nan)  # padding: on no plane
+        for c, p in enumerate(block):
+            V[c, : len(p.V)] = p.V
+        near = np.abs(np.einsum("nvw,nkw->nvk", V, R[start : start + step]) - Bv[start : start + step, None, :]) <= 2 * tol
+        count[start : start + step] = near.sum(axis=1)
+        pts = np.where(near[..., None], V[:, :, None, :], np.nan)
+        with np.errstate(invalid="ignore"):
+            lo[start : start + step] = np.fmin.reduce(pts, axis=1, initial=np.inf)
+            hi[start : start + step] = np.fmax.reduce(pts, axis=1, initial=-np.inf)
+    return count, lo, hi
+
+
+#: The two coordinates kept when the coordinate k (the row's largest normal entry) is dropped.
+_KEPT = np.array([[1, 2], [0, 2], [0, 1]])
+
+
+def _maybe_wide(boxes, R: np.ndarray, I: np.ndarray, r: np.ndarray, J: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
+    """Which 3D facet pairs (cell I's row r, cell J's row s) :meth:`_Facets.intersect` may find wide enough.
+
+    It finds none when a facet has fewer than 3 vertices (no polygon) or the
+    projected boxes are :func:`_narrow`; the boxes of :func:`_facet_boxes`
+    hold the facets' boxes, so their overlap is at least the facets', and a
+    pair narrow by these boxes is narrow by the facets'.
+    """
+    count, lo, hi = boxes
+    ok = (count[I, r] >= 3) & (count[J, s] >= 3)
+
+    def projected(bound, c, row, normals):  # the box in the coordinate plane its facet is clipped in
+        kept = _KEPT[np.argmax(np.abs(normals), axis=1)]
+        return np.take_along_axis(bound[c, row], kept, axis=1)
+
+    ni, nj = R[I, r], R[J, s]
+    lo_p, hi_p = projected(lo, I, r, ni), projected(hi, I, r, ni)
+    lo_q, hi_q = projected(lo, J, s, nj), projected(hi, J, s, nj)
+    with np.errstate(invalid="ignore"):
+        narrow = np.any(np.minimum(hi_p, hi_q) - np.maximum(lo_p, lo_q) <= tol / 2, axis=1)
+    return ok & ~narrow
 
 
 def touching_pairs(polys: list[Polytope], tol: float) -> list[tuple[int, int]]:

@@ -108,6 +108,48 @@ def _union_if_convex(P: Polytope, Q: Polytope, r: int, s: int, tol: float) -> Po
     return Polytope(A[facet], b[facet], V)
 
 
+def hopeless_pairs(polys: list[Polytope], I: np.ndarray, J: np.ndarray, tol: float) -> np.ndarray:
+    """For each pair ``(polys[I[k]], polys[J[k]])``: True where :func:`merge_pair` surely finds no convex union.
+
+    Its test across P's row r and Q's row s needs every vertex of Q within
+    tol of every row of P but r, and every vertex of P within tol of every
+    row of Q but s: so at most one row of P has a vertex of Q beyond it, and
+    at most one row of Q a vertex of P.  A pair where two rows have a vertex
+    beyond them by more than 2 tol (a margin far above the rounding of the
+    products, which are batched here) is hopeless.  The padding repeats a
+    vertex and adds rows ``0·p <= inf``, which change no count.
+    """
+    if not len(I):
+        return np.zeros(0, dtype=bool)
+    n, w = len(polys), polys[0].V.shape[1]
+    vmax, rmax = max(len(P.V) for P in polys), max(len(P.b) for P in polys)
+    V = np.empty((n, vmax, w))
+    A, b = np.zeros((n, rmax, w)), np.full((n, rmax), np.inf)
+    for k, P in enumerate(polys):
+        V[k, : len(P.V)], V[k, len(P.V):] = P.V, P.V[0]
+        A[k, : len(P.b)], b[k, : len(P.b)] = P.A, P.b
+
+    def two_rows_beyond(X, Y):  # more than one row of polys[Y] with a vertex of polys[X] beyond it
+        beyond = np.any(np.einsum("nvw,nrw->nvr", V[X], A[Y]) - b[Y][:, None, :] > 2 * tol, axis=1)
+        return beyond.sum(axis=1) > 1
+
+    return two_rows_beyond(I, J) | two_rows_beyond(J, I)
+
+
+def hopeless_with(M: Polytope, others: list[Polytope], tol: float) -> np.ndarray:
+    """:func:`hopeless_pairs` for the pairs ``(others[k], M)``, with the others' vertices and rows stacked."""
+    if not others:
+        return np.zeros(0, dtype=bool)
+    nv = np.cumsum([0] + [len(P.V) for P in others[:-1]])
+    nr = np.cumsum([0] + [len(P.b) for P in others[:-1]])
+    V = np.vstack([P.V for P in others])
+    A = np.vstack([P.A for P in others])
+    b = np.concatenate([P.b for P in others])
+    of_m = np.logical_or.reduceat(V @ M.A.T - M.b > 2 * tol, nv, axis=0).sum(axis=1)  # rows of M, per other
+    of_them = np.add.reduceat(np.any(M.V @ A.T - b > 2 * tol, axis=0).astype(int), nr)  # their rows
+    return (of_m > 1) | (of_them > 1)
+
+
 def merge(cells: list[tuple[Polytope, frozenset[str]]], tol: float):
     """Greedy merging of label-equal neighbours with a convex union (step 2), largest shared face first.
 
@@ -125,6 +167,10 @@ def merge(cells: list[tuple[Polytope, frozenset[str]]], tol: float):
         shared[i][j] = shared[j][i] = (area, [face])
         if labels[i] == labels[j]:
             heap.append((-area, i, j))
+    # a pair whose union cannot be convex would only be popped and dropped: it is left out
+    hopeless = hopeless_pairs(polys, np.array([i for _, i, _ in heap], dtype=int),
+                              np.array([j for _, _, j in heap], dtype=int), tol)
+    heap = [entry for entry, no in zip(heap, hopeless.tolist()) if not no]
     heapq.heapify(heap)
     while heap:
         _, i, j = heapq.heappop(heap)
@@ -150,8 +196,10 @@ def merge(cells: list[tuple[Polytope, frozenset[str]]], tol: float):
         shared.append(mine)
         for n, (area, face) in mine.items():
             shared[n][k] = (area, face)
-            if labels[n] == labels[k]:
-                heapq.heappush(heap, (-area, n, k))
+        friends = [n for n in mine if labels[n] == labels[k]]
+        for n, no in zip(friends, hopeless_with(M, [polys[n] for n in friends], tol).tolist()):
+            if not no:
+                heapq.heappush(heap, (-mine[n][0], n, k))
     index = {old: new for new, old in enumerate(k for k in range(len(polys)) if alive[k])}
     edges = []
     for old, new in index.items():

@@ -175,10 +175,10 @@ def _surround(cells, holders, active, probes, memo: dict) -> bool:
     """Whether the tangent cones ``{d : a_k d <= 0}`` of the holders at q cover every direction (probed in 3D)."""
     if any(not len(k) for k in active):
         return True  # a holder with q inside it covers every direction
-    normals = np.vstack([cells[i].A[k] for i, k in zip(holders, active)])
-    key = tuple(sorted(cells[i].A[k].tobytes() for i, k in zip(holders, active)))  # the cones, in any order
+    rows = [cells[i].A[k] for i, k in zip(holders, active)]
+    key = tuple(sorted(r.tobytes() for r in rows))  # the cones, in any order
     if key not in memo:
-        memo[key] = _covered(normals, active, probes)
+        memo[key] = _covered(np.vstack(rows), active, probes)
     return memo[key]
 
 

@@ -66,6 +66,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ltlplan.abstraction.cells import Cell
+from ltlplan.world.convex import earlier
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,12 +129,15 @@ def _facet_overlap(ci: Cell, cj: Cell, h: int, hp: int) -> float:
 
 def _dedupe(A: np.ndarray, b: np.ndarray, real: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Drop rows that repeat an earlier row (collinear walls give the same row in both cells); a kept row is real if any copy was."""
-    real = real.copy()
     # repeats[k, q]: row k repeats the earlier row q (the bound's tolerance relative to the earlier row's)
-    repeats = np.tril((np.abs(A[:, None, :] - A[None, :, :]).max(axis=2, initial=0.0) <= tol)
-                      & (np.abs(b[:, None] - b[None, :]) <= tol * (1 + np.abs(b)[None, :])), -1)
+    repeats = ((np.abs(A[:, None, :] - A[None, :, :]).max(axis=2, initial=0.0) <= tol)
+               & (np.abs(b[:, None] - b[None, :]) <= tol * (1 + np.abs(b)[None, :])) & earlier(len(b)))
+    rows = np.flatnonzero(repeats.any(axis=1))
+    if not len(rows):
+        return A, b, real
+    real = real.copy()
     keep = np.ones(len(b), dtype=bool)
-    for k in np.flatnonzero(repeats.any(axis=1)):
+    for k in rows:
         kept = np.flatnonzero(repeats[k] & keep)  # the rows before k are decided already
         if len(kept):
             keep[k] = False
@@ -161,9 +165,11 @@ def transition_rows(
     if len(pairs) > 1:
         pairs.sort(key=lambda pr: -_facet_overlap(ci, cj, *pr))
     h, hp = pairs[0]
-    A = np.vstack([np.delete(ci.A, h, axis=0), np.delete(cj.A, hp, axis=0)])
-    b = np.concatenate([np.delete(ci.b, h), np.delete(cj.b, hp)])
-    A, b, real = _dedupe(A, b, np.concatenate([np.delete(ri, h), np.delete(rj, hp)]), tol)
+    rest = np.ones(len(ci.b) + len(cj.b), dtype=bool)  # every row of i and j but the common hyperplane's
+    rest[h] = rest[len(ci.b) + hp] = False
+    A = np.concatenate([ci.A, cj.A])[rest]
+    b = np.concatenate([ci.b, cj.b])[rest]
+    A, b, real = _dedupe(A, b, np.concatenate([ri, rj])[rest], tol)
     if widen_along is not None:
         keep = _widened(ci, cj, h, hp, A, b, np.asarray(widen_along, float), tol * scale)
         A, b, real = A[keep], b[keep], real[keep]

@@ -13,6 +13,7 @@ their size, is absorbed); ``tol`` there only decides what is degenerate.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -84,11 +85,22 @@ def dedupe_points(V: np.ndarray, tol: float) -> np.ndarray:
                 keep.append(i)
         return V[keep]
     # near[i, j], j < i: point i lies within tol of the earlier point j; only points with such a j can be dropped
-    near = np.tril(np.max(np.abs(V[:, None, :] - V[None, :, :]), axis=2, initial=0.0) <= tol, -1)
+    near = (np.max(np.abs(V[:, None, :] - V[None, :, :]), axis=2, initial=0.0) <= tol) & earlier(len(V))
+    rows = np.flatnonzero(near.any(axis=1))
+    if not len(rows):
+        return V[np.ones(len(V), dtype=bool)]  # a copy, as when points are dropped
     keep_mask = np.ones(len(V), dtype=bool)
-    for i in np.flatnonzero(near.any(axis=1)):
+    for i in rows:
         keep_mask[i] = not np.any(near[i] & keep_mask)  # the points before i are decided already
     return V[keep_mask]
+
+
+@functools.lru_cache(maxsize=128)
+def earlier(n: int) -> np.ndarray:
+    """The read-only (n, n) mask of the index pairs (i, j) with j < i (an earlier item)."""
+    mask = np.tri(n, k=-1, dtype=bool)
+    mask.setflags(write=False)
+    return mask
 
 
 #: Above this many points :func:`dedupe_points` compares each with the kept ones (no n × n table).
@@ -324,7 +336,7 @@ def _with_row(A: np.ndarray, b: np.ndarray, a: np.ndarray, beta: float, V: np.nd
     (V holds only true vertices and no three are collinear, so a row whose
     hyperplane holds w of them is a facet.)
     """
-    A2, b2 = np.vstack([A, a]), np.r_[b, beta]
+    A2, b2 = np.concatenate([A, a[None, :]]), np.append(b, beta)
     facet = active(A2, b2, V, tol).sum(axis=0) >= V.shape[1]
     if V.shape[1] == 2:
         V = ccw_order(V)
