@@ -12,6 +12,10 @@
   reference marks, on random 3D box worlds, a polytope world and the 2D worlds.
 * The 3D cut and its box pairs, ``dedupe_points`` and the transition rows'
   dedupe must equal their loops.
+* The merge's hopeless pairs and the facet pairs the adjacency does not clip
+  are filters only: with every pair kept the merge (cells, edges, facets,
+  areas) and the transition rows come out the same, and a filtered pair's
+  union or facet intersection is indeed None.
 """
 
 from __future__ import annotations
@@ -283,3 +287,87 @@ def test_transition_dedupe_keeps_the_loops_rows(rows):
             keep.append(k)
     got = transitions._dedupe(A, b, real, 1e-8)
     assert np.array_equal(got[0], A[keep]) and np.array_equal(got[1], b[keep]) and np.array_equal(got[2], reals[keep])
+
+
+# ---------------------------------------------------------------------------- the merge's and the adjacency's filters
+
+
+def _merge_parts(pieces, tol):
+    cells, edges = decompose3d.merge(pieces, tol)
+    return cells, edges
+
+
+def _same_merge(got, want):
+    (c1, e1), (c2, e2) = got, want
+    assert len(c1) == len(c2) and len(e1) == len(e2)
+    for (P1, l1), (P2, l2) in zip(c1, c2):
+        assert l1 == l2 and np.array_equal(P1.A, P2.A) and np.array_equal(P1.b, P2.b) and np.array_equal(P1.V, P2.V)
+    for (i1, j1, f1, a1), (i2, j2, f2, a2) in zip(e1, e2):
+        assert (i1, j1) == (i2, j2) and np.array_equal(f1, f2) and a1 == a2
+
+
+def _keep_all(monkeypatch):
+    """The merge and the adjacency with their filters off: every same-label pair pushed, every facet pair clipped."""
+    monkeypatch.setattr(decompose3d, "hopeless_pairs", lambda polys, I, J, tol: np.zeros(len(I), dtype=bool))
+    monkeypatch.setattr(decompose3d, "hopeless_with", lambda M, others, tol: np.zeros(len(others), dtype=bool))
+    monkeypatch.setattr(adjacency, "_maybe_wide", lambda boxes, R, I, r, J, s, tol: np.ones(len(I), dtype=bool))
+
+
+@pytest.mark.parametrize("world", [boxes_3d(25, seed=4, dt=0.5), boxes_3d(40, seed=5, dt=0.5), POLYTOPES],
+                         ids=["boxes25", "boxes40", "polytopes"])
+def test_the_merge_and_adjacency_filters_change_nothing(world, monkeypatch):
+    w = World.from_dict(world)
+    tol = RELATIVE_TOLERANCE * w.scale
+    pieces = decompose3d.cut(w, tol)
+    got = _merge_parts(pieces, tol)
+    polys = [c for c, _ in pieces]
+    pairs = adjacency.adjacent_pairs(polys, tol)
+    # every filtered pair is one the plain test rejects
+    I = np.array([i for i, j, _, _ in pairs], dtype=int)
+    J = np.array([j for i, j, _, _ in pairs], dtype=int)
+    hopeless = decompose3d.hopeless_pairs(polys, I, J, tol)
+    assert hopeless.any()  # the comparison sees the filter at work
+    for i, j, no in zip(I.tolist(), J.tolist(), hopeless.tolist()):
+        if no:
+            assert decompose3d.merge_pair(polys[i], polys[j], tol) is None
+    with monkeypatch.context() as m:
+        _keep_all(m)
+        want = _merge_parts(pieces, tol)
+        plain = adjacency.adjacent_pairs(polys, tol)
+    _same_merge(got, want)
+    assert len(pairs) == len(plain)
+    for (i1, j1, f1, a1), (i2, j2, f2, a2) in zip(pairs, plain):
+        assert (i1, j1) == (i2, j2) and np.array_equal(f1, f2) and a1 == a2
+
+
+def reference_transition_rows(ci, cj, *, tol, scale, real_i, real_j):
+    """The rows of ``Q_ij`` by deleting the common hyperplane's rows and looping over the kept rows (no widening)."""
+    pairs = transitions.opposite_rows(ci, cj, tol=tol, scale=scale)
+    if len(pairs) > 1:
+        pairs.sort(key=lambda pr: -transitions._facet_overlap(ci, cj, *pr))
+    h, hp = pairs[0]
+    A = np.vstack([np.delete(ci.A, h, axis=0), np.delete(cj.A, hp, axis=0)])
+    b = np.concatenate([np.delete(ci.b, h), np.delete(cj.b, hp)])
+    real = np.concatenate([np.delete(real_i, h), np.delete(real_j, hp)]).astype(np.int8)
+    keep = []
+    for k in range(len(b)):
+        same = [q for q in keep if np.abs(A[k] - A[q]).max() <= tol and abs(b[k] - b[q]) <= tol * (1 + abs(b[q]))]
+        if same:
+            real[same[0]] = max(real[same[0]], real[k])
+        else:
+            keep.append(k)
+    return A[keep], b[keep], real[keep], (h, hp)
+
+
+@pytest.mark.parametrize("seed", [6, 7])
+def test_transition_rows_equal_the_plain_rows_on_random_box_worlds(seed):
+    graph = abstract(World.from_dict(boxes_3d(30, seed=seed, dt=0.5)))
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    real = P.real_rows(graph.cells, dict(zip(graph.edges, graph.measures)), None, scale=scale)
+    for i, j in graph.edges:
+        ci, cj = graph.cells[i], graph.cells[j]
+        tr = transitions.transition_rows(ci, cj, tol=P.ROW_MATCH_TOLERANCE, scale=scale, real_i=real[i], real_j=real[j])
+        A, b, r, shared = reference_transition_rows(ci, cj, tol=P.ROW_MATCH_TOLERANCE, scale=scale,
+                                                    real_i=real[i], real_j=real[j])
+        assert tr.shared == shared
+        assert np.array_equal(tr.A, A) and np.array_equal(tr.b, b) and np.array_equal(tr.real, r)
