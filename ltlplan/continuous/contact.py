@@ -183,11 +183,23 @@ def _surround(cells, holders, active, probes, memo: dict) -> bool:
 
 
 def _covered(normals: np.ndarray, active, probes) -> bool:
-    """Whether the cones of :func:`_surround` (``normals``: their rows, cone by cone) cover every direction."""
-    dirs = probes if probes is not None else _directions_2d(normals)
-    off = (dirs @ normals.T > 1e-12).astype(np.float32)  # (directions, active rows of all holders)
+    """Whether the cones of :func:`_surround` (``normals``: their rows, cone by cone) cover every direction.
+
+    In 3D a first look at every tenth probe, with a row "off" only when it
+    is off by 1e-9 more (so that rounding of the smaller product cannot make
+    a probe look uncovered), ends most contact points early: a probe found
+    outside every cone there is outside them in the full test too.
+    """
     owner = np.repeat(np.arange(len(active)), [len(k) for k in active])
     member = np.zeros((len(owner), len(active)), dtype=np.float32)
     member[np.arange(len(owner)), owner] = 1.0
+    if probes is not None and not _all_in_cones(probes[::10] @ normals.T > 1e-12 + 1e-9, member):
+        return False
+    dirs = probes if probes is not None else _directions_2d(normals)
+    return _all_in_cones(dirs @ normals.T > 1e-12, member)
+
+
+def _all_in_cones(off: np.ndarray, member: np.ndarray) -> bool:
+    """Whether every direction lies in some cone: ``off`` (directions, rows) marks the rows it is beyond."""
     # a direction lies in a holder's cone when none of its rows is off; covered when it lies in some holder's
-    return bool(((off @ member) == 0).any(axis=1).all())
+    return bool(((off.astype(np.float32) @ member) == 0).any(axis=1).all())

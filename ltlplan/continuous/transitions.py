@@ -100,10 +100,10 @@ class Transition:
 
 def opposite_rows(ci: Cell, cj: Cell, *, tol: float, scale: float) -> list[tuple[int, int]]:
     """Pairs ``(h, h')`` with row h' of cell j equal to minus row h of cell i (up to tolerance)."""
-    da = np.abs(ci.A[:, None, :] + cj.A[None, :, :]).max(axis=2)
-    db = np.abs(ci.b[:, None] + cj.b[None, :])
-    hs, hps = np.nonzero((da <= tol) & (db <= tol * scale))
-    return [(int(h), int(hp)) for h, hp in zip(hs, hps)]
+    # the bounds first (a table of scalars), the normals of the few pairs with opposite bounds after
+    hs, hps = np.nonzero(np.abs(ci.b[:, None] + cj.b[None, :]) <= tol * scale)
+    same = np.abs(ci.A[hs] + cj.A[hps]).max(axis=1, initial=0.0) <= tol
+    return list(zip(hs[same].tolist(), hps[same].tolist()))
 
 
 def _facet_overlap(ci: Cell, cj: Cell, h: int, hp: int) -> float:
@@ -129,17 +129,20 @@ def _facet_overlap(ci: Cell, cj: Cell, h: int, hp: int) -> float:
 
 def _dedupe(A: np.ndarray, b: np.ndarray, real: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Drop rows that repeat an earlier row (collinear walls give the same row in both cells); a kept row is real if any copy was."""
-    # repeats[k, q]: row k repeats the earlier row q (the bound's tolerance relative to the earlier row's)
-    repeats = ((np.abs(A[:, None, :] - A[None, :, :]).max(axis=2, initial=0.0) <= tol)
-               & (np.abs(b[:, None] - b[None, :]) <= tol * (1 + np.abs(b)[None, :])) & earlier(len(b)))
-    rows = np.flatnonzero(repeats.any(axis=1))
-    if not len(rows):
+    # (k, q), q < k: row k repeats the earlier row q (the bound's tolerance relative to the earlier row's);
+    # the bounds first (a table of scalars), the normals of the pairs with close bounds after
+    ks, qs = np.nonzero((np.abs(b[:, None] - b[None, :]) <= tol * (1 + np.abs(b)[None, :])) & earlier(len(b)))
+    same = np.abs(A[ks] - A[qs]).max(axis=1, initial=0.0) <= tol
+    if not same.any():
         return A, b, real
+    repeats: dict[int, list[int]] = {}
+    for k, q in zip(ks[same].tolist(), qs[same].tolist()):  # by k, then q
+        repeats.setdefault(k, []).append(q)
     real = real.copy()
-    keep = np.ones(len(b), dtype=bool)
-    for k in rows:
-        kept = np.flatnonzero(repeats[k] & keep)  # the rows before k are decided already
-        if len(kept):
+    keep = [True] * len(b)
+    for k, earlier_rows in repeats.items():
+        kept = [q for q in earlier_rows if keep[q]]  # the rows before k are decided already
+        if kept:
             keep[k] = False
             real[kept[0]] = max(real[kept[0]], real[k])
     return A[keep], b[keep], real[keep]

@@ -304,30 +304,30 @@ def split(P: Polytope, a: np.ndarray, beta: float, tol: float) -> tuple[Polytope
     (the non-edge crossings lie inside the cut face), which needs no
     incidences at all.
     """
-    s = P.V @ a - beta
+    V = P.V
+    s = V @ a - beta
     if s.max() <= tol:
         return P, None
     if s.min() >= -tol:
         return None, P
     below, above = s < -tol, s > tol
-    on = ~below & ~above
-    Vb, Va, sb, sa = P.V[below], P.V[above], s[below], s[above]
-    dist = np.abs(P.V @ P.A.T - P.b[None, :])
+    on = ~(below | above)
+    Vb, Va, sb, sa = V[below], V[above], s[below], s[above]
+    dist = np.abs(V @ P.A.T - P.b)
     eps = 1e-3 * tol
     if np.any((dist > eps) & (dist <= tol)):
         t = sb[:, None] / (sb[:, None] - sa[None, :])
-        X = (Vb[:, None, :] + t[..., None] * (Va[None, :, :] - Vb[:, None, :])).reshape(-1, P.V.shape[1])
-        cap = np.vstack([P.V[on], X])
+        X = (Vb[:, None, :] + t[..., None] * (Va[None, :, :] - Vb[:, None, :])).reshape(-1, V.shape[1])
+        cap = np.vstack([V[on], X])
         return (_hull_piece(P.A, P.b, a, beta, np.vstack([Vb, cap]), tol),
                 _hull_piece(P.A, P.b, -a, -beta, np.vstack([Va, cap]), tol))
-    w = P.V.shape[1]
-    inc = dist <= eps
-    common = inc[below].astype(np.int32) @ inc[above].T.astype(np.int32)
-    ib, ia = np.nonzero(common >= w - 1)
+    w = V.shape[1]
+    inc = (dist <= eps).astype(np.int32)
+    ib, ia = np.nonzero(inc[below] @ inc[above].T >= w - 1)
     X = Vb[ib] + (sb[ib] / (sb[ib] - sa[ia]))[:, None] * (Va[ia] - Vb[ib])
-    cap = dedupe_points(np.vstack([P.V[on], X]), eps)
-    return (_with_row(P.A, P.b, a, beta, np.vstack([Vb, cap]), tol),
-            _with_row(P.A, P.b, -a, -beta, np.vstack([Va, cap]), tol))
+    cap = dedupe_points(np.concatenate([V[on], X]), eps)
+    return (_with_row(P.A, P.b, a, beta, np.concatenate([Vb, cap]), tol),
+            _with_row(P.A, P.b, -a, -beta, np.concatenate([Va, cap]), tol))
 
 
 def _with_row(A: np.ndarray, b: np.ndarray, a: np.ndarray, beta: float, V: np.ndarray, tol: float) -> Polytope:
