@@ -96,3 +96,28 @@ def test_condensed_rows_are_the_cell_rows_times_the_powers_of_a():
                 assert np.allclose(rows[:, n + k * m : n + (k + 1) * m], L @ np.linalg.matrix_power(A, t - 1 - k) @ B,
                                    rtol=1e-12, atol=1e-12)
             r += len(cell.b)
+
+
+@settings(max_examples=12, deadline=None)
+@given(K=st.integers(2, 40), back=st.integers(1, 12), start=st.integers(0, 3))
+def test_closure_rows_are_the_powers_of_a_for_any_loop_and_window(K, back, start):
+    """The closure rows ``x_K - x_l`` are ``A^(K-s) - A^(l-s)`` on x_s and the gains' difference on the inputs."""
+    import numpy as np
+
+    from ltlplan.continuous.formulations import assemble_condensed
+    from ltlplan.continuous.session import LpSession
+
+    problem, path = maze_instance(20, seed=0, formulation="condensed")
+    session = LpSession(problem)
+    robot = problem.robot
+    A, B, n, m = np.asarray(robot.A), np.asarray(robot.B), robot.n, robot.m
+    power = np.linalg.matrix_power
+    for k in (K, K + 7):  # the second reuses the powers of the first and grows them
+        cells = tuple(spread(path, k, max(1, k // len(path))))
+        loop, s = max(0, k - back), min(start, max(0, k - back))
+        cells = cells[:loop] + (cells[loop],) * (len(cells) - loop)  # the lap stays in the loop's cell
+        rows = assemble_condensed(session, cells, loop, start=s).matrix.toarray()[-n:]
+        assert np.allclose(rows[:, :n], power(A, k - s) - power(A, loop - s), rtol=1e-10, atol=1e-10)
+        for t in range(s, k):
+            gain = power(A, k - 1 - t) @ B - (power(A, loop - 1 - t) @ B if t < loop else 0)
+            assert np.allclose(rows[:, n + t * m : n + (t + 1) * m], gain, rtol=1e-10, atol=1e-10)

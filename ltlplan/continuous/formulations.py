@@ -183,6 +183,51 @@ class _RowPowers:
         return self._rev[:, (self._cap - d) * self.m :]
 
 
+class _StatePowers:
+    """``A^d`` and ``[A^{d-1} B, …, B]`` for the closure rows ``x_K - x_l = 0``, grown on demand.
+
+    The closure needs the state's own powers at two steps per candidate, not
+    at every step: :class:`_Powers` over the identity would multiply n x n
+    matrices once per step up to twice the horizon (measured: about 1 s at
+    n = 100, K = 438).  Here ``A^d`` comes from the nearest smaller power
+    already known times binary powers ``A^{2^i}``, and the input block from
+    the gains ``A^j B`` (n x m each, one n x n by n x m product per step).
+    """
+
+    def __init__(self, A: np.ndarray, B: np.ndarray) -> None:
+        self.A, self.B = A, B
+        self.m = B.shape[1]
+        self._known = {0: np.eye(A.shape[0])}  # d -> A^d
+        self._binary = [A]  # A^(2^i)
+        self._gains = [B]  # A^j B, j = 0, 1, ...
+        self.cap = 0
+        self.rev = np.zeros((A.shape[0], 0))  # [A^{cap-1} B, ..., B]
+
+    def state(self, d: int) -> np.ndarray:
+        """``A^d``."""
+        if d not in self._known:
+            base = max(k for k in self._known if k <= d)
+            M, rest, i = self._known[base], d - base, 0
+            while rest:
+                if i == len(self._binary):
+                    self._binary.append(self._binary[-1] @ self._binary[-1])
+                if rest & 1:
+                    M = M @ self._binary[i]
+                rest, i = rest >> 1, i + 1
+            self._known[d] = M
+        return self._known[d]
+
+    def inputs(self, d: int) -> np.ndarray:
+        """``[A^{d-1} B, …, B]``."""
+        if d > self.cap:
+            cap = max(d, 2 * self.cap, 8)
+            while len(self._gains) < cap:
+                self._gains.append(self.A @ self._gains[-1])
+            self.rev = np.hstack(self._gains[cap - 1 :: -1])
+            self.cap = cap
+        return self.rev[:, (self.cap - d) * self.m :]
+
+
 def _powers(session: LpSession, key, make_base) -> _Powers:
     """The session's :class:`_Powers` for ``key`` (``make_base()`` builds its operator the first time)."""
     cache = session.row_operators
@@ -234,7 +279,9 @@ def _condensed_rows(session: LpSession, blocks: list[tuple], counts: list[int], 
             M[r : r + cnt, n + s * m : n + t * m] = ops.inputs(d)
         r += cnt
     if loop is not None:  # x_K - x_l = 0
-        ops = _powers(session, ("state",), lambda: np.eye(n))
+        ops = session.row_operators.get(("state",))
+        if ops is None:
+            ops = session.row_operators[("state",)] = _StatePowers(robot.A, robot.B)
         M[r:, :n] = ops.state(K - s) - ops.state(loop - s)
         M[r:, n + s * m : n + K * m] = ops.inputs(K - s)
         if loop > s:
