@@ -31,8 +31,8 @@ def _with_default_time(monkeypatch, seconds: float) -> list[str]:
 
     def timed(problem, session, cells, loop):
         raced.append(problem.formulation)
-        took = real(problem, session, cells, loop)  # the rival's may be cut short: TimeLimitReached
-        return seconds if len(raced) == 1 else took
+        took, nonzeros = real(problem, session, cells, loop)  # the rival's may be cut short: TimeLimitReached
+        return (seconds if len(raced) == 1 else took), nonzeros
 
     monkeypatch.setattr(race, "_timed_solve", timed)
     return raced
@@ -61,6 +61,16 @@ def test_no_race_where_sparse_is_the_default(monkeypatch):
     p = ltlplan.plan(world, "G F r1 & G F r2", timeout=60)
     assert p.status == "sat" and p.stats.formulation == "sparse"
     assert raced == [] and "lp_calls_formulation" not in p.stats.lp
+
+
+def test_no_sparse_rival_when_its_dynamics_alone_outgrow_the_condensed_matrix(monkeypatch):
+    world = load_world(WORLDS / "room3d.json")
+    raced = _with_default_time(monkeypatch, 3600.0)  # the rival would win, were it run
+    monkeypatch.setattr(race, "dynamics_nonzeros", lambda problem, K: 10**12)
+    p = ltlplan.plan(world, "F goal", timeout=60)
+    assert p.status == "sat" and verify_plan(p, world, parse("F goal")).ok
+    assert raced == ["condensed"] and p.stats.formulation == "condensed"
+    assert p.stats.lp["lp_calls_formulation"] == 1
 
 
 def test_either_form_answers_the_same_mission(monkeypatch):

@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 import time
 
+import numpy as np
+
 from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached
 from ltlplan.continuous.explain import full_system
 from ltlplan.continuous.lp import CandidateSolver, effort_cost
@@ -50,8 +52,10 @@ def race(problem: ContinuousProblem, session: LpSession, visits, ending, *,
         return None
     cells, loop = expand(visits, durations, loop_visit, rest=rest)
     try:
-        base = _timed_solve(problem, session, cells, loop)
+        base, nonzeros = _timed_solve(problem, session, cells, loop)
     except SolverError:  # the retime that follows meets the same LP and gives up: no race to run
+        return None
+    if dynamics_nonzeros(problem, len(cells) - 1) > nonzeros:
         return None
     rival = dataclasses.replace(problem, formulation="sparse")
     rival_session = LpSession(rival, deadline=min(deadline, time.perf_counter() + base / RACE_SPEEDUP))
@@ -64,9 +68,23 @@ def race(problem: ContinuousProblem, session: LpSession, visits, ending, *,
     return rival, rival_session
 
 
-def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> float:
-    """Seconds to assemble and solve the candidate's whole LP with the search's cost (recorded as ``formulation``)."""
+def dynamics_nonzeros(problem: ContinuousProblem, K: int) -> int:
+    """The nonzeros of the sparse LP's dynamics rows ``x_{t+1} - A x_t - B (u^+_t - u^-_t) = 0`` over K steps.
+
+    A lower bound on the sparse matrix's size: when it exceeds the whole
+    condensed matrix's nonzeros the sparse LP is the larger one, with n K
+    more rows and columns besides, and it does not win the race (random
+    systems at n = 50 and 100, dense A: its assembly and presolve alone cost
+    0.4-2 s, measured in docs/benchmarks.md "Scale").
+    """
+    robot = problem.robot
+    return K * (robot.n + int(np.count_nonzero(robot.A)) + 2 * int(np.count_nonzero(robot.B)))
+
+
+def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) -> tuple[float, int]:
+    """Seconds to assemble and solve the candidate's whole LP with the search's cost (recorded as ``formulation``),
+    and the nonzeros of its matrix."""
     t = time.perf_counter()
     solver = CandidateSolver.of(session, cells, loop)
     solver.solve(full_system(solver), purpose="formulation", cost=effort_cost if problem.objective == "effort" else None)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, int(solver.lp.matrix.nnz)
