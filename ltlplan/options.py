@@ -109,7 +109,7 @@ class StoppedIn(Choice):
     UNPROVEN = "unproven"
     #: The time ran out proving an unsat of the cell abstraction on the robot's real paths.
     UNSAT_CHECK = "unsat_check"
-    #: A team's mission couples its robots (no joint planner).
+    #: A team mission the joint search does not plan (a finite-run semantics: it plans infinite runs only).
     JOINT = "joint"
     #: No schedule of the team's own plans kept the robots apart.
     SEPARATION = "separation"

@@ -112,3 +112,12 @@ def test_a_team_plan_without_a_trajectory_has_nothing_to_export(tmp_path, capsys
     assert "no " in capsys.readouterr().err
     code = main(["plot", str(out), "--world", str(TEAMS / "two_rooms.json"), "--csv", str(tmp_path / "v.csv")])
     assert code == 2 and not (tmp_path / "v.csv").exists()
+
+
+def test_the_report_names_the_stage_that_made_the_team_plan():
+    from ltlplan.cli.run import TEAM_STAGES, _team_stage
+
+    assert _team_stage("delays") == TEAM_STAGES["delays"]
+    assert _team_stage("assignment+repair") == "a robot named for each station; " + TEAM_STAGES["repair"]
+    assert all(_team_stage(k) != _team_stage(None) for k in TEAM_STAGES)
+    assert not any("not built" in words for words in TEAM_STAGES.values())

@@ -162,7 +162,7 @@ def format_team_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
     lines = [head, f"spec: {p.spec}"]
     if p.status == SAT:
         ends = "; ".join(f"{name} {ending(part)}" for name, part in p.robots.items())
-        lines.append(f"planner: each robot's part alone, then scheduled and verified as a team   end: {ends}")
+        lines.append(f"planner: {_team_stage(s.team_stage)}, verified as a team   end: {ends}")
         for name, part in p.robots.items():
             lines.append(f"robot {name}:")
             for t, (c, labels) in enumerate(zip(part.cells, part.labels)):
@@ -176,7 +176,7 @@ def format_team_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
         lines.append(f"reason: {s.unsat_reason}")
         lines += [f"  {lemma}" for lemma in s.unsat_lemmas]
     else:
-        where = {"joint": "the mission couples robots (the joint team planner is not built yet): nothing proven",
+        where = {"joint": "the mission couples robots and the joint search plans infinite runs only: nothing proven",
                  "separation": "no schedule of the robots' own plans kept them apart: nothing proven",
                  "team_horizon": "the robots' plans do not fit one horizon within the limit: nothing proven"}
         lines.append(f"stopped: {where.get(s.stopped_in, s.stopped_in or '?')}")
@@ -186,6 +186,21 @@ def format_team_plan(p, *, quiet: bool = False, verbose: bool = False) -> str:
     lines.append(f"iterations: {s.iterations}   SAT calls: {s.sat_calls}   LPs: {s.lp_calls}   "
                  f"time [s]: verification {s.time_verify_s:.4f}   total {s.time_total_s:.4f}")
     return "\n".join(lines)
+
+
+#: How each team stage (``stats.team_stage``) made the plan, in the report's words.
+TEAM_STAGES = {
+    "delays": "each robot's part alone, then scheduled by start delays",
+    "repair": "each robot's part alone, then the conflicting robots planned again against the others' runs",
+    "joint": "the joint search over every robot's cells",
+}
+
+
+def _team_stage(stage: str | None) -> str:
+    """The report's words for ``stage`` (an ``assignment+`` prefix: a robot named for each "some robot" station)."""
+    prefix, _, rest = (stage or "").rpartition("+")
+    words = TEAM_STAGES.get(rest, "each robot's part alone, then scheduled")
+    return f"a robot named for each station; {words}" if prefix == "assignment" else words
 
 
 def _clearance_line(quality) -> str:
