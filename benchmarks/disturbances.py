@@ -40,7 +40,6 @@ from ltlplan import plan
 from ltlplan.continuous.robust import tube_of
 from ltlplan.planner import quality
 from ltlplan.planner.simulate import simulate
-from ltlplan.spec import atoms, parse
 from ltlplan.world import World
 
 WORLDS = Path(__file__).resolve().parents[1] / "specs" / "worlds"
@@ -104,10 +103,10 @@ def _failed(found, world, spec: str, runs: int, seed: int) -> dict:
     """Runs with a violation of ``found`` in the disturbed ``world``, per disturbance mode.
 
     Only the labels of the regions ``spec`` names are compared: the tube
-    keeps those (the rooms world's r1..r4 may switch where the spec does not care).
+    keeps those (the rooms world's r1..r4 may switch where the spec does not
+    care), each atom the X-free spec reads with one polarity on one side only.
     """
-    names = atoms(parse(spec))
-    return {mode: simulate(found, world, runs=runs, mode=mode, seed=seed, atoms=names).failed_runs
+    return {mode: simulate(found, world, runs=runs, mode=mode, seed=seed, formula=spec).failed_runs
             for mode in ("uniform", "vertex")}
 
 

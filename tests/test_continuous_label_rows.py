@@ -52,7 +52,11 @@ def test_label_rows_are_the_faces_a_probe_finds_other_labels_behind(a, b):
     measures = dict(zip(graph.edges, graph.measures))
     real = real_rows(graph.cells, measures, {"a"})
     both = label_rows(graph.cells, measures, {"a"}, real)
-    outside = label_rows(graph.cells, measures, {"a"}, real, outside_only=True)
+    outside = label_rows(graph.cells, measures, {"a"}, real, margin=LabelMargin((0.1, 0.1), outside=True))
+    # an atom only wanted to hold keeps the margin inside its region only; a point robot's tube (outside=True) none
+    inside = label_rows(graph.cells, measures, {"a"}, real, margin=LabelMargin((0.1, 0.1), no_outside={"a"}))
+    none = label_rows(graph.cells, measures, {"a"}, real, margin=LabelMargin((0.1, 0.1), outside=True,
+                                                                             no_outside={"a"}))
     atoms = frozenset({"a"})
     for i, c in enumerate(graph.cells):
         own = c.labels & atoms
@@ -62,9 +66,11 @@ def test_label_rows_are_the_faces_a_probe_finds_other_labels_behind(a, b):
             if other:
                 assert both[i][k], (i, k, own, other)
                 assert outside[i][k] == any(s - own for s in other), (i, k, own, other)
+                assert inside[i][k] == any(own - s for s in other), (i, k, own, other)
             elif seen and all(s is None for s in seen):
                 assert not both[i][k], (i, k)  # a wall or the workspace's boundary: the body keeps the tube off it
-            assert outside[i][k] <= both[i][k] <= real[i][k]
+            assert outside[i][k] <= both[i][k] <= real[i][k] and inside[i][k] <= both[i][k]
+    assert not any(r.any() for r in none)
 
 
 def test_the_problem_codes_label_rows_only_with_a_label_margin_and_keeps_the_support_along_each():

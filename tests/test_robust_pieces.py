@@ -11,6 +11,7 @@ from ltlplan.continuous.robust import THIN_PREFIX, tighten, tube_of
 from ltlplan.planner.simulate import simulate
 from ltlplan.plans.export import csv_rows
 from ltlplan.plot.plan import tube_outline
+from ltlplan.spec import parse
 from ltlplan.verify import geometry_tolerance, verify_plan
 from ltlplan.verify.tube import piece_label_violation
 from ltlplan.world import World
@@ -57,7 +58,9 @@ def test_a_hazard_between_two_samples_is_a_violation_of_the_piece_not_of_the_sam
     tol = geometry_tolerance(world)
     bad = piece_label_violation(found, world, tube, {"goal", "hazard"}, tol=tol)
     assert bad is not None and f"between samples {t} and {t + 1}" in bad and "'hazard'" in bad
-    assert piece_label_violation(found, world, tube, {"goal"}, tol=tol) is None  # a region the spec does not read
+    tight = tighten(world, {"goal"}, formula=parse("F goal"))  # the goal only wanted: kept on its inside only
+    words = [tight.world.labels_at(p, tol=tol) for p in found.positions]
+    assert piece_label_violation(found, world, tube, {"goal"}, tol=tol, labels=tight.labels, words=words) is None
     assert not verify_plan(found, world, SPEC).ok
     assert verify_plan(found, world, "F goal").ok
 
@@ -80,7 +83,7 @@ def test_a_region_thinner_than_the_tube_is_an_obstacle_of_the_tightened_world_an
     found = plan(world, SPEC, timeout=60)
     assert found.found and verify_plan(found, world, SPEC).ok
     for mode in ("vertex", "worst"):
-        assert simulate(found, world, runs=30, mode=mode, seed=2, atoms={"goal", "hazard"}).violations == ()
+        assert simulate(found, world, runs=30, mode=mode, seed=2, formula=SPEC).violations == ()
 
 
 def test_a_start_whose_tube_meets_a_thin_region_is_said_so():

@@ -58,7 +58,7 @@ def test_a_robust_plan_goes_the_long_way_round_and_no_disturbed_run_violates_any
     assert np.allclose(robust["K"], world.robot.disturbance.K)
     assert len(robust["position_half_widths_per_step"]) == len(found.states)
     for mode in ("uniform", "vertex", "worst"):
-        runs = simulate(found, world, runs=30, mode=mode, seed=1, atoms={"goal"})
+        runs = simulate(found, world, runs=30, mode=mode, seed=1, formula="F goal")
         assert runs.violations == (), runs.violations[:3]
 
 
@@ -129,4 +129,4 @@ def test_the_label_margin_is_kept_from_label_faces_only_so_a_tight_corridor_is_p
     assert found.found and verify_plan(found, world, "F goal").ok
     assert np.any((found.positions[:, 0] > 3) & (found.positions[:, 0] < 7))  # through the corridor
     for mode in ("vertex", "worst"):
-        assert simulate(found, world, runs=30, mode=mode, seed=2, atoms={"goal"}).violations == ()
+        assert simulate(found, world, runs=30, mode=mode, seed=2, formula="F goal").violations == ()

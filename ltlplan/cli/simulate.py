@@ -23,7 +23,8 @@ def register(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("plan", metavar="PLAN", help="a plan file (JSON) written by 'ltlplan run --out'")
     p.add_argument("--world", required=True, metavar="W", help="the world file (JSON) with robot.disturbance")
-    p.add_argument("--spec", metavar="S", help="the spec file: compare only its regions' labels (default: all)")
+    p.add_argument("--spec", metavar="S", help="the spec file: compare only its regions' labels, those an X-free spec reads with one "
+                   "polarity on one side only (default: all regions, both sides)")
     p.add_argument("--runs", type=int, default=100, metavar="N", help="the number of runs (default 100)")
     p.add_argument("--disturbance", choices=("uniform", "vertex", "worst"), default="uniform",
                    help="how each step's disturbance is drawn (default uniform)")
@@ -46,13 +47,12 @@ def run(args) -> int:
         raise InputError(f"--runs must be >= 1, got {args.runs}")
     if not plan.found:
         raise InputError(f"{args.plan}: the plan's status is {plan.status.value}: there is no trajectory to simulate")
-    atoms = None
+    formula = None
     if args.spec:
         from ltlplan.cli.inputs import SpecInput
-        from ltlplan.spec import atoms as spec_atoms
 
-        atoms = spec_atoms(SpecInput("file", args.spec).read()[1])
-    result = simulate(plan, world, runs=args.runs, mode=args.disturbance, seed=args.seed, atoms=atoms)
+        formula = SpecInput("file", args.spec).read()[1]
+    result = simulate(plan, world, runs=args.runs, mode=args.disturbance, seed=args.seed, formula=formula)
     kind = "robust" if "robust" in plan.extra else "nominal (made without the disturbance)"
     print(f"simulated {result.runs} runs of {result.steps} steps, {args.disturbance} disturbances, {kind} plan")
     print(f"violations: {result.count} in {result.failed_runs} of {result.runs} runs")

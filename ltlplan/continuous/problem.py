@@ -30,17 +30,29 @@ class LabelMargin:
     Along a face with unit normal a the margin is the support of the box of
     half-widths ``widths``: ``h(a) = Σ_i |a_i| widths_i`` (at most
     ``‖widths‖₂``).  ``outside``: only the side of a face outside a region
-    keeps it (:func:`label_rows`).
+    keeps it (:func:`label_rows`).  ``no_outside`` / ``no_inside``: atoms
+    whose region keeps no margin on its outside / inside side (an X-free
+    formula monotone in them: :func:`ltlplan.continuous.robust.label_exemptions`).
     """
 
     widths: tuple[float, ...]
     outside: bool = False
+    no_outside: frozenset[str] = frozenset()
+    no_inside: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         widths = tuple(float(w) for w in self.widths)
         if not widths or not all(np.isfinite(w) and w >= 0 for w in widths):
             raise ValueError(f"label margin widths must be non-negative numbers, not {self.widths!r}")
         object.__setattr__(self, "widths", widths)
+        object.__setattr__(self, "no_outside", frozenset(self.no_outside))
+        object.__setattr__(self, "no_inside", frozenset(self.no_inside))
+
+    def keeps(self, atom: str, *, inside: bool) -> bool:
+        """Whether the side of a face of ``atom``'s region inside it (``inside``) or outside it keeps the margin."""
+        if inside:
+            return not self.outside and atom not in self.no_inside
+        return atom not in self.no_outside
 
     def along(self, A: np.ndarray) -> np.ndarray:
         """The margin of each row of ``A`` (position coordinates; rows normalised here)."""
@@ -188,7 +200,7 @@ class ContinuousProblem:
         real = real_rows(cells, measures, atoms, scale=scale) if measures is not None else tuple(
             np.ones(len(c.b), bool) for c in cells)
         if labels is not None:
-            marked = (label_rows(cells, measures, atoms, real, scale=scale, outside_only=labels.outside)
+            marked = (label_rows(cells, measures, atoms, real, scale=scale, margin=labels)
                       if measures is not None else real)
             real = tuple(np.where(lab, LABEL_ROW, r.astype(np.int8)).astype(np.int8) for r, lab in zip(real, marked))
         else:
@@ -279,35 +291,46 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
 
 
 def label_rows(cells, measures: Mapping[tuple[int, int], float], atoms, real, *,
-               scale: float = 1.0, outside_only: bool = False) -> tuple[np.ndarray, ...]:
+               scale: float = 1.0, margin: LabelMargin | None = None) -> tuple[np.ndarray, ...]:
     """The real rows where the labels of ``atoms`` may change: a robust plan's tube keeps its label margin there.
 
     Row k of cell i is one when a neighbour with other labels (restricted to
-    ``atoms``; with ``outside_only``, a neighbour holding a label cell i lacks:
-    a cell inside a region, where the tube fits in it, needs no margin from
-    its outside) shares a piece of its face, or when it is real although
-    same-label neighbours share all of it (a boundary touches it at a point:
-    :mod:`~ltlplan.continuous.contact`).  A real face that no neighbour with
-    other labels shares lies on an obstacle, the workspace's boundary or a
-    same-label face: beyond it the labels are the cell's or there is no free
-    space, so a tube kept clear of the obstacles (the robust body) reads the
-    cell's labels there.
+    ``atoms``) shares a piece of its face and one of the atoms that differ
+    keeps the margin on cell i's side (``margin``'s :meth:`LabelMargin.keeps`;
+    None: both sides of every atom — with ``margin.outside``, a cell inside a
+    region, where the tube fits in it, needs none from its outside), or when
+    it is real although same-label neighbours share all of it (a boundary
+    touches it at a point: :mod:`~ltlplan.continuous.contact`) and some atom
+    keeps a margin at all.  A real face that no neighbour with other labels
+    shares lies on an obstacle, the workspace's boundary or a same-label
+    face: beyond it the labels are the cell's or there is no free space, so a
+    tube kept clear of the obstacles (the robust body) reads the cell's labels there.
     """
     keep = None if atoms is None else frozenset(atoms)
     tol = ROW_MATCH_TOLERANCE * scale
     labels = [c.labels if keep is None else c.labels & keep for c in cells]
+
+    def keeps(mine: frozenset[str], theirs: frozenset[str]) -> bool:
+        """Whether a cell with labels ``mine`` keeps the margin from a face to a neighbour with ``theirs``."""
+        if margin is None:
+            return True
+        return (any(margin.keeps(a, inside=False) for a in theirs - mine)
+                or any(margin.keeps(a, inside=True) for a in mine - theirs))
+
     other = [np.zeros(len(c.b), bool) for c in cells]
     for (i, j), meas in measures.items():
         if labels[i] == labels[j] or meas <= 0:
             continue
         for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
-            other[i][h] |= not outside_only or bool(labels[j] - labels[i])
-            other[j][hp] |= not outside_only or bool(labels[i] - labels[j])
+            other[i][h] |= keeps(labels[i], labels[j])
+            other[j][hp] |= keeps(labels[j], labels[i])
+    named = set().union(*labels) if labels else set()
+    touched = margin is None or any(margin.keeps(a, inside=side) for a in named for side in (True, False))
     shared = _shared(cells, measures, atoms, scale)
     out = []
     for i, c in enumerate(cells):
         mark = np.asarray(real[i], bool) & other[i]
-        for k in np.flatnonzero(np.asarray(real[i], bool) & ~other[i] & (shared[i] > 0)):
+        for k in np.flatnonzero(np.asarray(real[i], bool) & ~other[i] & (shared[i] > 0)) if touched else ():
             face = _face_measure(c, int(k), tol)
             mark[k] = face > 0 and shared[i][k] >= face * (1 - 1e-9)
         out.append(mark)

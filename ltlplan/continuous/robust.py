@@ -34,6 +34,12 @@ planned, with the existing planner, on the **tightened world**
   ``2 h_T(a)`` along a convex region's face normal a has its tube outside R
   (``a·z >= b − h_T(a) + 2 h_T(a) = b + h_T(a)``), and a position inside needs
   none (``LabelMargin.outside``).
+* one-sided labels: for an X-free formula and a point robot, an atom that
+  occurs only positively keeps no margin on the outside of its region, one
+  that occurs only negatively none on the inside (:func:`label_exemptions`):
+  the formula is monotone in them, so a disturbed run that holds such an atom
+  where the nominal does not (does not where the nominal does) only helps
+  (docs/design.md, "One-sided labels").
 
 The tightening is conservative (the all-time bound at every step), so an
 ``unsat`` proves only that no nominal plan keeps *these* tightened
@@ -50,6 +56,7 @@ import numpy as np
 
 from ltlplan.continuous.problem import LabelMargin
 from ltlplan.continuous.tube import ErrorSystem, symmetric_half_widths
+from ltlplan.spec.transform import polarities, stutter_invariant
 from ltlplan.world.footprint import Footprint
 from ltlplan.world.minkowski import erode_shape, overlap, protrusion
 from ltlplan.world.paths import path_of
@@ -170,11 +177,29 @@ def thin_regions(world, body: Footprint, atoms) -> tuple[str, ...]:
                  if not world.regions[r].empty and erode_shape(world.regions[r], body, "outer", tol).empty)
 
 
-def tighten(world, atoms=None) -> Tightened:
+def label_exemptions(formula, robot) -> tuple[frozenset[str], frozenset[str]]:
+    """The atoms whose labels a point robot's tube guards on one side only: (no outside side, no inside side).
+
+    For an X-free ``formula`` (None: no formula, no exemption) and a point
+    robot: the atoms that occur only positively need no margin outside their
+    region, those that occur only negatively none inside it.  With ``X`` or a
+    footprint nothing is exempt (docs/design.md, "One-sided labels").
+    """
+    if formula is None or not robot.footprint.is_point or not stutter_invariant(formula):
+        return frozenset(), frozenset()
+    signs = polarities(formula)
+    return (frozenset(a for a, p in signs.items() if p == {True}),
+            frozenset(a for a, p in signs.items() if p == {False}))
+
+
+def tighten(world, atoms=None, *, formula=None) -> Tightened:
     """The nominal problem of a disturbed world (see the module docstring), or the reason it has none.
 
     ``atoms``: the regions the formula reads (None: every region); those a
-    point robot's tube fits in nowhere become obstacles (:func:`thin_regions`).
+    point robot's tube fits in nowhere become obstacles (:func:`thin_regions`),
+    but for the atoms the formula only wants to hold.  ``formula``: the
+    formula planned for, whose polarities exempt one side of some atoms'
+    margins (:func:`label_exemptions`; None: none).
     """
     robot = world.robot
     try:
@@ -203,7 +228,10 @@ def tighten(world, atoms=None) -> Tightened:
     mode = "footprint" if robot.footprint.is_point and not body.is_point else "point"
     nominal = dataclasses.replace(robot, footprint=body, u_max=u_left, state_bounds=bounds, disturbance=None,
                                   region_mode=mode)
-    thin = thin_regions(world, body, atoms) if mode == "footprint" else ()
+    no_outside, no_inside = label_exemptions(formula, robot)
+    # an atom only wanted to hold needs no obstacle where the tube fits nowhere: never holding there, it never helps
+    guarded = set(world.regions if atoms is None else atoms) - no_outside
+    thin = thin_regions(world, body, guarded) if mode == "footprint" else ()
     p0 = np.asarray(robot.x0, float)[list(robot.position)]
     for r in thin:
         if overlap(world.regions[r], body, p0, tiny) > tiny:
@@ -215,20 +243,39 @@ def tighten(world, atoms=None) -> Tightened:
     except Exception as exc:  # the world's own checks of the bigger body (no room left, say)
         return Tightened(tube, reason=f"the tube leaves no room: {exc}")
     outside = mode == "footprint"
-    labels = LabelMargin(tuple((2.0 if outside else 1.0) * tube.position), outside=outside)
+    labels = LabelMargin(tuple((2.0 if outside else 1.0) * tube.position), outside=outside, no_outside=no_outside,
+                         no_inside=no_inside)
     return Tightened(tube, world=tight, labels=labels)
 
 
-def label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str | None:
-    """The first sample whose tube box meets both a region in ``atoms`` and its outside, in words; or None.
+def far(shape, lo, hi, h, tol: float) -> bool:
+    """Whether the box ``[lo − h, hi + h]`` grown by ``2 tol`` misses the bounding box of ``shape``.
+
+    Then the box meets no point of ``shape`` grown by ``tol``: the cheap
+    answer of the exact overlap tests for the many tubes far from a region.
+    """
+    rlo, rhi = shape.bounds
+    lo, hi, h = (np.asarray(a, float) for a in (lo, hi, h))
+    return bool(np.any(hi + h + 2 * tol < rlo) or np.any(lo - h - 2 * tol > rhi))
+
+
+def label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels: LabelMargin | None = None,
+                    words=None) -> str | None:
+    """The first sample whose tube box lets a disturbed run's label of a region in ``atoms`` differ, in words; or None.
 
     Exact: the box of the step's half-widths around the nominal sample must
     lie in the region (no protrusion) or meet no interior of it (no overlap).
+    An atom ``labels`` exempts on one side is checked on the other only: one
+    in ``no_outside`` where the nominal's word (``words[t]``, the labels of
+    the tightened world) holds it, that the box lies in the region; one in
+    ``no_inside`` where the word lacks it, that the box meets no interior.
     Step 0 with an exact x0 (a point tube) carries its closed labels, as without a disturbance.
     """
     P = np.eye(world.robot.n)[list(world.robot.position)]
     steps = len(plan.states) - 1
     H = tube.position_steps(P, steps)
+    no_outside = frozenset() if labels is None else labels.no_outside
+    no_inside = frozenset() if labels is None else labels.no_inside
     for t, (p, h) in enumerate(zip(plan.positions, H)):
         if not np.any(h > tol):
             continue
@@ -237,11 +284,19 @@ def label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str | None
             shape = world.regions.get(name)
             if shape is None or shape.empty:
                 continue
-            if protrusion(shape, box, p, tol) > tol and overlap(shape, box, p, tol) > tol:
+            if far(shape, p, p, h, tol) and not (name in no_outside and name in words[t]):
+                continue  # the box meets no interior of the region (overlap 0), so no check can fail
+            if name in no_outside:
+                bad = name in words[t] and protrusion(shape, box, p, tol) > tol
+            elif name in no_inside:
+                bad = name not in words[t] and overlap(shape, box, p, tol) > tol
+            else:
+                bad = protrusion(shape, box, p, tol) > tol and overlap(shape, box, p, tol) > tol
+            if bad:
                 return (f"step {t}: the tube around the nominal (half-widths {np.round(h, 9).tolist()}) meets both "
                         f"region '{name}' and its outside, so a disturbed run's label may differ")
     return None
 
 
-__all__ = ["THIN_PREFIX", "Tightened", "Tube", "UNSAT_PREFIX", "label_violation", "thin_regions", "tighten",
-           "tube_of"]
+__all__ = ["THIN_PREFIX", "Tightened", "Tube", "UNSAT_PREFIX", "far", "label_exemptions", "label_violation", "thin_regions",
+           "tighten", "tube_of"]

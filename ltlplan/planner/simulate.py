@@ -20,8 +20,15 @@ the body in the workspace and clear of obstacles (``World.body_clash``), the
 input bound ``|u_t|_∞ <= ū``, the state bounds, each region's label equal
 to the nominal's at the same sample, and between samples each region's label
 equal to the nominal's where the nominal's is the same at both ends of the
-piece (a region the nominal enters or leaves may switch anywhere on it).  A robust plan has no violation; a plan
-made without the disturbance, simulated the same way, shows what the tube buys.
+piece (a region the nominal enters or leaves may switch anywhere on it).  Given the formula, an atom that an
+X-free formula reads with one polarity is checked on one side only
+(:func:`~ltlplan.continuous.robust.label_exemptions`): one that occurs only
+positively must hold wherever the nominal's word has it and may hold
+anywhere else, one that occurs only negatively must not hold wherever the
+word lacks it — the formula is monotone in them; the word of a robust plan
+is its tightened world's (the one the formula holds on).  A robust plan has
+no violation; a plan made without the disturbance, simulated the same way,
+shows what the tube buys.
 
 All runs advance together, one step at a time (R x n state arrays), and
 every check is asked of all runs' points at once (``World.point_clashes``,
@@ -41,7 +48,10 @@ from functools import cached_property
 
 import numpy as np
 
+from ltlplan.continuous.robust import label_exemptions, tighten
 from ltlplan.plans import FREE, Plan
+from ltlplan.spec import atoms as spec_atoms
+from ltlplan.spec import parse
 from ltlplan.verify import geometry_tolerance
 from ltlplan.world.convex import row_products
 from ltlplan.world.paths import PathModel, path_of
@@ -78,7 +88,9 @@ class ClosedLoop:
     """What every simulated run shares: the closed loop, the nominal it tracks and the labels it is compared with.
 
     ``names`` are the compared regions (sorted) and ``nominal`` the nominal's
-    labels, a (steps + 1, len(names)) boolean table.
+    labels, a (steps + 1, len(names)) boolean table.  ``keep_in`` /
+    ``keep_out`` (len(names)): whether a run must hold a region where the
+    nominal's word does / must not hold it where the word does not.
     """
 
     world: object
@@ -93,6 +105,12 @@ class ClosedLoop:
     piece: PathModel
     names: tuple[str, ...]
     nominal: np.ndarray
+    keep_in: np.ndarray
+    keep_out: np.ndarray
+
+    def checked(self, t: int) -> np.ndarray:
+        """Which regions' labels at sample t a run must share with the nominal's word (the one-sided atoms' side)."""
+        return np.where(self.nominal[t], self.keep_in, self.keep_out)
 
     @property
     def robot(self):
@@ -191,8 +209,8 @@ def nominal_sequence(plan: Plan, *, extra: int | None = None) -> tuple[np.ndarra
     return np.array(zs), np.array(vs)
 
 
-def closed_loop(plan: Plan, world, *, mode: str = "uniform", K=None, atoms=None) -> ClosedLoop:
-    """The closed loop of ``plan`` in ``world`` (which has a disturbance); ``K``, ``atoms`` as :func:`simulate`'s."""
+def closed_loop(plan: Plan, world, *, mode: str = "uniform", K=None, atoms=None, formula=None) -> ClosedLoop:
+    """The closed loop of ``plan`` in ``world`` (which has a disturbance); ``K``, ``atoms``, ``formula`` as :func:`simulate`'s."""
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
     robot = world.robot
@@ -202,30 +220,43 @@ def closed_loop(plan: Plan, world, *, mode: str = "uniform", K=None, atoms=None)
     if K is None:
         stated = plan.extra.get("robust", {}) if hasattr(plan.extra, "get") else {}
         K = stated.get("K", dist.K) if isinstance(stated, dict) else dist.K
+    if isinstance(formula, str):
+        formula = parse(formula)
+    if atoms is None and formula is not None:
+        atoms = spec_atoms(formula)
     Z, V = nominal_sequence(plan)
     position = tuple(int(i) for i in robot.position)
     P = np.eye(robot.n)[list(position)]
     tol = geometry_tolerance(world)
     names = tuple(sorted(world.regions if atoms is None else set(atoms) & set(world.regions)))  # others never hold
-    nominal = np.array([[name in world.labels_at(P @ z, tol=tol) for name in names] for z in Z], dtype=bool)
+    no_outside, no_inside = label_exemptions(formula, robot)
+    told = world
+    if (no_outside or no_inside) and "robust" in plan.extra:
+        told = tighten(world, names, formula=formula).world or world  # the word the robust plan's formula holds on
+    nominal = np.array([[name in told.labels_at(P @ z, tol=tol) for name in names] for z in Z], dtype=bool)
     nominal = nominal.reshape(len(Z), len(names))
+    keep_in = np.array([name not in no_inside for name in names], dtype=bool)
+    keep_out = np.array([name not in no_outside for name in names], dtype=bool)
 
     def matrix(M):
         return np.ascontiguousarray(M, dtype=float)
 
     return ClosedLoop(world, mode, matrix(robot.A), matrix(robot.B), matrix(dist.E), matrix(K), Z, V, position,
-                      path_of(robot), names, nominal)
+                      path_of(robot), names, nominal, keep_in, keep_out)
 
 
 def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed: int | None = None,
-             K=None, atoms=None) -> Simulation:
+             K=None, atoms=None, formula=None) -> Simulation:
     """Simulate ``runs`` closed-loop runs of ``plan`` in ``world`` (which has a disturbance); see the module docstring.
 
     ``K`` is the feedback gain: by default the plan's (``extra["robust"]["K"]``)
     or, for a plan made without the disturbance, the world's.  ``atoms``: the
-    regions whose labels are compared (default: every region of the world).
+    regions whose labels are compared (default: the formula's, or every
+    region of the world).  ``formula`` (a formula or its text; None: every
+    label compared on both sides): the plan's, whose one-polarity atoms are
+    checked on one side only.
     """
-    loop = closed_loop(plan, world, mode=mode, K=K, atoms=atoms)
+    loop = closed_loop(plan, world, mode=mode, K=K, atoms=atoms, formula=formula)
     e0, D = draw(loop, runs, np.random.default_rng(seed))
     return replay(loop, e0, D)
 
@@ -374,7 +405,7 @@ def _check_pieces(loop: ClosedLoop, t: int, X: np.ndarray, X_next: np.ndarray, s
     pick = first * R + runs
     report.add("piece clash", t, runs, point=flat[pick], code=codes[first, runs],
                text=None if text is None else text[pick])
-    held = loop.nominal[t] == loop.nominal[t + 1]
+    held = (loop.nominal[t] == loop.nominal[t + 1]) & loop.checked(t)
     if held.any():
         labels = loop.world.labels_of_points(flat, loop.names, tol=0.0)
         wrong = np.any((labels != loop.nominal[t]) & held, axis=1).reshape(S, R)
@@ -404,7 +435,7 @@ def _check_samples(loop: ClosedLoop, t: int, X: np.ndarray, report: _Report, bod
         index = np.argmax(out[runs], axis=1)
         report.add("state", t, runs, code=index, value=X[runs, index])
     labels = world.labels_of_points(p, loop.names, tol=0.0)
-    runs = np.flatnonzero(np.any(labels != loop.nominal[t], axis=1))
+    runs = np.flatnonzero(np.any((labels != loop.nominal[t]) & loop.checked(t), axis=1))
     report.add("sample label", t, runs, point=p[runs], labels=labels[runs])
 
 
@@ -441,7 +472,8 @@ def _label_words(loop: ClosedLoop, phase: str, t: int, labels: np.ndarray) -> st
     """How ``labels`` (a run's, over ``loop.names``) differ from the nominal's at sample t or on piece t."""
     nominal = loop.nominal[t]
     if phase == "sample label":
-        return f"regions {_names(loop, labels ^ nominal)} differ from the nominal's labels {_names(loop, nominal)}"
-    held = nominal == loop.nominal[t + 1]
+        return (f"regions {_names(loop, (labels ^ nominal) & loop.checked(t))} differ from the nominal's labels "
+                f"{_names(loop, nominal)}")
+    held = (nominal == loop.nominal[t + 1]) & loop.checked(t)
     want = nominal & held
     return f"regions {_names(loop, (labels & held) ^ want)} differ from the nominal's labels {_names(loop, want)} at both samples"

@@ -115,7 +115,7 @@ def robust(world, formula, options, *, graph=None, progress=None):
     it is not explained (run None).
     """
     started = time.perf_counter()
-    tight = tighten(world, atoms(formula))
+    tight = tighten(world, atoms(formula), formula=formula)
     if tight.world is None:
         stats = PlanStats(unsat_reason=f"{UNSAT_PREFIX}: {tight.reason}", time_total_s=time.perf_counter() - started)
         return None, Plan(status=UNSAT, spec=str(formula), horizon=0, dynamics=Dynamics.of(world.robot), stats=stats,

@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ltlplan.continuous.robust import Tube
+from ltlplan.continuous.problem import LabelMargin
+from ltlplan.continuous.robust import Tube, far
 from ltlplan.verify import geometry as geo
 from ltlplan.world.footprint import Footprint
 from ltlplan.world.minkowski import erode_shape
 from ltlplan.world.paths import control_points
 
 
-def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str | None:
+def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels: LabelMargin | None = None,
+                          words=None) -> str | None:
     """The first path piece whose tube lets a disturbed run's labels leave the rule for pieces, in words; or None.
 
     With ``T_t`` the box of :meth:`Tube.piece_steps` (it holds the error all
@@ -34,6 +36,11 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str 
       empty — so a disturbed run is outside r before the first, inside after
       the second, and its label changes only in between (the crossing band).
 
+    An atom ``labels`` exempts on one side keeps only the other side's
+    statements: one in ``no_outside`` that the disturbed run is in r, one in
+    ``no_inside`` that it is outside r.  ``words``: the nominal's labels per
+    sample (those of the tightened world; default: the world's).
+
     Decided like the verifier's pieces (exact for chords, de Casteljau
     subdivision for arcs, ``tol`` the verifier's rounding); a piece the
     subdivision cannot decide is a violation.
@@ -46,7 +53,10 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str 
         return None
     H = tube.piece_steps(P, steps)
     names = [r for r in sorted(atoms) if r in world.regions and not world.regions[r].empty]
-    words = [world.labels_at(p, tol=tol) for p in plan.positions]
+    if words is None:
+        words = [world.labels_at(p, tol=tol) for p in plan.positions]
+    no_outside = frozenset() if labels is None else labels.no_outside
+    no_inside = frozenset() if labels is None else labels.no_inside
     res = tol / 8
     for t in range(steps):
         h = H[t]
@@ -54,8 +64,15 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str 
             continue
         box = Footprint(half_widths=tuple(float(max(x, tol)) for x in h))
         ctrl = control_points(robot, X, t)
+        lo, hi = np.min(ctrl, axis=0), np.max(ctrl, axis=0)  # the piece lies in its control points' hull
         for r in names:
             shape = world.regions[r]
+            if far(shape, lo, hi, h, tol):  # the tube meets no point of the region: nothing to subdivide
+                why = _piece_problem(r in words[t], r in words[t + 1], [], [], None, inside=r not in no_inside,
+                                     outside=r not in no_outside)
+                if why:
+                    return _piece_words(t, h, why, r)
+                continue
             inner = erode_shape(shape, box, "outer", tol)
             grown = geo.merge([iv for pc in geo.pieces_of(shape, box)
                                for iv in geo.piece_intervals(pc, ctrl, -tol, resolution=res)], ctrl, 0.0)
@@ -65,30 +82,39 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float) -> str 
             def at(s: float, end: float, ctrl=ctrl) -> bool:
                 return float(np.linalg.norm(geo.path_point(ctrl, s) - geo.path_point(ctrl, end))) <= tol
 
-            why = _piece_problem(r in words[t], r in words[t + 1], grown, core, at)
+            why = _piece_problem(r in words[t], r in words[t + 1], grown, core, at, inside=r not in no_inside,
+                                 outside=r not in no_outside)
             if why:
-                return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
-                        f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
+                return _piece_words(t, h, why, r)
     return None
 
 
-def _piece_problem(first: bool, last: bool, grown: list, core: list, at) -> str | None:
+def _piece_words(t: int, h, why: str, r: str) -> str:
+    """Piece t's violation of the rule for region r in words."""
+    return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
+            f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
+
+
+def _piece_problem(first: bool, last: bool, grown: list, core: list, at, *, inside: bool = True,
+                   outside: bool = True) -> str | None:
     """Why the intervals where a piece's tube meets a region (``grown``) and lies in it (``core``) break the rule, or None.
 
     ``first``/``last``: the region holds at s = 0 / s = 1; ``at(s, end)``: the
-    piece's point at s is the one at ``end`` up to rounding.
+    piece's point at s is the one at ``end`` up to rounding.  ``inside`` /
+    ``outside``: whether the rule's statements that the run is in the region
+    (read off ``core``) / outside it (off ``grown``) are checked.
     """
-    if any(iv.kind == "undecided" for iv in grown + core):
+    if any(iv.kind == "undecided" for iv in (grown if outside else []) + (core if inside else [])):
         return "cannot be decided (the subdivision budget ran out) against"
     if first and last:
-        return None if len(core) == 1 and at(core[0].lo, 0.0) and at(core[0].hi, 1.0) else "leaves"
+        return None if not inside or len(core) == 1 and at(core[0].lo, 0.0) and at(core[0].hi, 1.0) else "leaves"
     if not first and not last:
-        return "meets" if grown else None
+        return "meets" if outside and grown else None
 
     def reaches(ivs: list) -> bool:
         return len(ivs) == 1 and (at(ivs[0].lo, 0.0) if first else at(ivs[0].hi, 1.0))
 
-    if not reaches(grown) or core and not reaches(core):
+    if outside and not reaches(grown) or inside and core and not reaches(core):
         return "crosses more than once the boundary of"
     return None
 

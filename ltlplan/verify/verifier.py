@@ -166,11 +166,12 @@ def _verify_robust(plan: Plan, world, formula: Formula, *, free_end: bool, seman
     world's, every sample's tube lies on one side of each region of the spec, and (unless ``samples_only``) every
     path piece's tube keeps the rule for disturbed pieces (:func:`~ltlplan.verify.tube.piece_label_violation`):
     then every disturbed run keeps the real constraints, the nominal's labels at the samples, and between them
-    changes a label only where the nominal's piece crosses that region's boundary."""
+    changes a label only where the nominal's piece crosses that region's boundary — for the atoms an X-free
+    formula reads with one polarity (:func:`~ltlplan.continuous.robust.label_exemptions`), on one side only."""
     question = describe_question(semantics=semantics, free_end=bool(free_end) or semantics == "ltlf",
                                  samples_only=samples_only)
     ap = atoms(formula)
-    tight = tighten(world, ap)
+    tight = tighten(world, ap, formula=formula)
     if tight.world is None:
         return Verdict(False, f"{UNSAT_PREFIX}: {tight.reason}", (), checked=question, notes=())
     verdict = verify_plan(plan, tight.world, formula, free_end=free_end, semantics=semantics,
@@ -187,9 +188,12 @@ def _verify_robust(plan: Plan, world, formula: Formula, *, free_end: bool, seman
     if given is None or given.shape != K.shape or not np.allclose(given, K, rtol=CLAIM_TOLERANCE, atol=CLAIM_TOLERANCE):
         return dataclasses.replace(verdict, ok=False, violation="robust.K: the plan's feedback gain is not the world's "
                                    f"{fmt_array(K)} (the plan was made for another feedback law, or none)")
-    bad = label_violation(plan, world, tight.tube, ap, tol=geometry_tolerance(world))
+    near = geometry_tolerance(world)
+    # the word the formula holds on is the tightened world's: one-sided atoms are checked against it
+    words = [tight.world.labels_at(p, tol=near) for p in plan.positions]
+    bad = label_violation(plan, world, tight.tube, ap, tol=near, labels=tight.labels, words=words)
     if bad is None and not samples_only:
-        bad = piece_label_violation(plan, world, tight.tube, ap, tol=geometry_tolerance(world))
+        bad = piece_label_violation(plan, world, tight.tube, ap, tol=near, labels=tight.labels, words=words)
     if bad:
         return dataclasses.replace(verdict, ok=False, violation=bad)
     return verdict
