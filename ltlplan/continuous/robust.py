@@ -50,7 +50,7 @@ at all" (:data:`UNSAT_PREFIX`).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -85,11 +85,26 @@ class Tube:
     state_up: np.ndarray
     state_down: np.ndarray
     middle: tuple[np.ndarray, ...] = ()
+    #: The position rows P (x ↦ position); None: the first w state coordinates.
+    rows: np.ndarray | None = None
+    _memo: dict = field(default_factory=dict, repr=False)
+
+    def _steps(self, P: np.ndarray, steps: int) -> tuple[np.ndarray, ...]:
+        """The exact half-widths (steps + 1, rows) of ``P e_t``, each middle row block's ``C e_t`` and ``K e_t``.
+
+        One support computation for all of them, kept per (P, steps): the
+        plan file, the verifier and the plot ask for the same steps.
+        """
+        key = (np.asarray(P, float).tobytes(), int(steps))
+        if key not in self._memo:
+            blocks = [np.asarray(P, float), *self.middle, self.K]
+            H = _half_widths(self.system.support, np.vstack(blocks), steps).T
+            self._memo[key] = tuple(np.split(H, np.cumsum([len(b) for b in blocks])[:-1], axis=1))
+        return self._memo[key]
 
     def position_steps(self, P: np.ndarray, steps: int) -> np.ndarray:
         """The exact half-widths (steps + 1, w) of the position error box at the samples t = 0..steps."""
-        up, down = self.system.support(P, steps), self.system.support(-P, steps)
-        return symmetric_half_widths(up, down).T
+        return self._steps(P, steps)[0]
 
     def piece_steps(self, P: np.ndarray, steps: int) -> np.ndarray:
         """The exact half-widths (steps, w) of a box holding the error along each path piece t -> t+1.
@@ -98,17 +113,16 @@ class Tube:
         so its error is the Bézier curve of ``P e_t, C e_t, P e_{t+1}``: inside
         the box of the largest of their half-widths.
         """
-        H = self.position_steps(P, steps)
+        H, *middle, _ = self._steps(P, steps)
         out = np.maximum(H[:-1], H[1:])
-        for C in self.middle:
-            HC = symmetric_half_widths(self.system.support(C, steps), self.system.support(-C, steps)).T
+        for HC in middle:
             out = np.maximum(out, HC[:-1])
         return out
 
     def input_steps(self, steps: int) -> np.ndarray:
         """The exact ``sup |K_i e_t|`` (steps + 1, m) at t = 0..steps."""
-        up, down = self.system.support(self.K, steps), self.system.support(-self.K, steps)
-        return symmetric_half_widths(up, down).T
+        P = np.eye(self.system.n)[: len(self.position)] if self.rows is None else self.rows
+        return self._steps(P, steps)[-1]  # the gain's block does not depend on P
 
     def to_dict(self, P: np.ndarray, steps: int) -> dict:
         """The plan file's ``robust`` key: K, the all-time bounds and the exact bounds per sample."""
@@ -127,15 +141,23 @@ def tube_of(robot) -> Tube:
     n = robot.n
     P = np.eye(n)[list(robot.position)]
     middle = tuple(path_of(robot).middle)
-    rows = [P] + list(middle)
-    pos = np.zeros(len(robot.position))
-    for M in rows:
-        pos = np.maximum(pos, symmetric_half_widths(system.support_bound(M), system.support_bound(-M)))
     K = np.asarray(d.K)
-    inp = symmetric_half_widths(system.support_bound(K), system.support_bound(-K))
     I = np.eye(n)
-    return Tube(K=K, system=system, position=pos, input=inp, state_up=np.maximum(system.support_bound(I), 0.0),
-                state_down=np.maximum(system.support_bound(-I), 0.0), middle=middle)
+    w, m = len(robot.position), len(K)
+    # one all-time bound for every row and its negation: the tail's constants are found once
+    rows = np.vstack([P, *middle, K, I])
+    bound = system.support_bound(np.vstack([rows, -rows]))
+    up, down = bound[: len(rows)], bound[len(rows):]
+    half = symmetric_half_widths(up, down)
+    pos = np.max(half[: -(m + n)].reshape(-1, w), axis=0)
+    return Tube(K=K, system=system, position=pos, input=half[-(m + n):-n], state_up=np.maximum(up[-n:], 0.0),
+                state_down=np.maximum(down[-n:], 0.0), middle=middle, rows=P)
+
+
+def _half_widths(support, C: np.ndarray, steps: int) -> np.ndarray:
+    """``max(h_t(c), h_t(−c), 0)`` for each row c of C and t = 0..steps, from one call of ``support`` (rows, steps + 1)."""
+    both = support(np.vstack([C, -C]), steps)
+    return symmetric_half_widths(both[: len(C)], both[len(C):])
 
 
 @dataclass(frozen=True, eq=False)

@@ -37,6 +37,7 @@ and the exact ``max_{t<T} h_t(c)``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -106,6 +107,23 @@ class ErrorSystem:
 
     def tail_steps(self) -> tuple[int, float]:
         """The first ``T >= 1`` with ``α = ‖A_K^T‖₂ <= TAIL_ALPHA``, and that α; ValueError when none within the limit."""
+        return self._tail[:2]
+
+    @cached_property
+    def _tail(self) -> tuple[int, float, float]:
+        """``(T, α, ‖c‖``'s factor of the tail``)`` of :meth:`support_bound`, found once per system."""
+        T, alpha = self._first_tail()
+        norms, P = [], np.eye(self.n)
+        for _ in range(T):
+            norms.append(float(np.linalg.norm(P, 2)))
+            P = P @ self.A_K
+        S, G = sum(norms), max(norms)
+        rho_w = float(np.linalg.norm(self.E, 2)) * box_radius(self.d_lo, self.d_hi)
+        rho_0 = box_radius(self.e0_lo, self.e0_hi)
+        return T, alpha, rho_w * S * alpha / (1 - alpha) + rho_0 * G * alpha
+
+    def _first_tail(self) -> tuple[int, float]:
+        """:meth:`tail_steps`, computed."""
         P = self.A_K.copy()
         for T in range(1, MAX_TAIL_STEPS + 1):
             alpha = float(np.linalg.norm(P, 2))
@@ -120,17 +138,10 @@ class ErrorSystem:
     def support_bound(self, C) -> np.ndarray:
         """An outer bound of ``sup_{t >= 0} h_t(c)`` for each row c of C (the module docstring's bound)."""
         C = np.atleast_2d(np.asarray(C, float))
-        T, alpha = self.tail_steps()
+        T, _, factor = self._tail
         exact = self.support(C, T)  # t = 0..T; column T is Σ_{s<T} h_W + the E_0 term at T
-        norms, P = [], np.eye(self.n)
-        for _ in range(T):
-            norms.append(float(np.linalg.norm(P, 2)))
-            P = P @ self.A_K
-        S, G = sum(norms), max(norms)
-        rho_w = float(np.linalg.norm(self.E, 2)) * box_radius(self.d_lo, self.d_hi)
-        rho_0 = box_radius(self.e0_lo, self.e0_hi)
         sum_w = exact[:, T] - box_support(self.e0_lo, self.e0_hi, C @ np.linalg.matrix_power(self.A_K, T))
-        tail = sum_w + np.linalg.norm(C, axis=1) * (rho_w * S * alpha / (1 - alpha) + rho_0 * G * alpha)
+        tail = sum_w + np.linalg.norm(C, axis=1) * factor
         return np.maximum(exact[:, :T].max(axis=1), tail)
 
 

@@ -26,7 +26,7 @@ from ltlplan.planner.pipeline import run
 from ltlplan.plans import FREE, STAY, UNKNOWN, UNSAT, Dynamics, Plan
 from ltlplan.continuous.robust import UNSAT_PREFIX, tighten
 from ltlplan.plans import PlanStats
-from ltlplan.verify import verify_plan
+from ltlplan.verify.verifier import tube_violation
 from ltlplan.spec import atoms
 from ltlplan.world.cspace import configuration_world, start_is_free
 from ltlplan.world.footprint import polytope_name, round_sides
@@ -129,9 +129,9 @@ def robust(world, formula, options, *, graph=None, progress=None):
         return None, dataclasses.replace(found, stats=stats)
     P = np.eye(world.robot.n)[list(world.robot.position)]
     found = dataclasses.replace(found, stats=stats, extra={**found.extra, "robust": tight.tube.to_dict(P, len(found.states) - 1)})
-    verdict = verify_plan(found, world, formula, semantics=options.semantics, free_end=options.free_end,
-                          samples_only=options.samples_only)
-    if verdict.ok:
+    # the pipeline verified the nominal on the tightened world (verify_plan's first check of a disturbed world's
+    # plan); what the tube adds is checked here, with this tube
+    if tube_violation(found, world, tight, atoms(formula), samples_only=options.samples_only) is None:
         return None, found
     # the margin keeps every sample's and every piece's tube off the label faces it does not cross, so this is a
     # guard, not a path the planner expects

@@ -179,6 +179,21 @@ def _verify_robust(plan: Plan, world, formula: Formula, *, free_end: bool, seman
     if not verdict.ok:
         return dataclasses.replace(verdict, violation=f"the nominal breaks the constraints tightened by the tube: "
                                    f"{verdict.violation}")
+    bad = tube_violation(plan, world, tight, ap, samples_only=samples_only)
+    if bad:
+        return dataclasses.replace(verdict, ok=False, violation=bad)
+    return verdict
+
+
+def tube_violation(plan: Plan, world, tight, ap, *, samples_only: bool) -> str | None:
+    """What :func:`verify_plan` checks of a disturbed world's plan beyond its nominal on ``tight.world``, or None.
+
+    ``tight``: the world's :class:`~ltlplan.continuous.robust.Tightened`
+    (with a world); ``ap``: the formula's atoms.  The plan's K must be the
+    world's, every sample's tube lie on its side of each region of ``ap``
+    and (unless ``samples_only``) every piece's tube keep the rule for
+    disturbed pieces — one-sided for the atoms ``tight.labels`` exempts.
+    """
     stated = plan.extra.get("robust") if isinstance(plan.extra.get("robust"), Mapping) else None
     K = np.asarray(tight.tube.K, float)
     try:
@@ -186,17 +201,15 @@ def _verify_robust(plan: Plan, world, formula: Formula, *, free_end: bool, seman
     except (TypeError, ValueError):
         given = None
     if given is None or given.shape != K.shape or not np.allclose(given, K, rtol=CLAIM_TOLERANCE, atol=CLAIM_TOLERANCE):
-        return dataclasses.replace(verdict, ok=False, violation="robust.K: the plan's feedback gain is not the world's "
-                                   f"{fmt_array(K)} (the plan was made for another feedback law, or none)")
+        return (f"robust.K: the plan's feedback gain is not the world's {fmt_array(K)} (the plan was made for another "
+                "feedback law, or none)")
     near = geometry_tolerance(world)
     # the word the formula holds on is the tightened world's: one-sided atoms are checked against it
     words = [tight.world.labels_at(p, tol=near) for p in plan.positions]
     bad = label_violation(plan, world, tight.tube, ap, tol=near, labels=tight.labels, words=words)
     if bad is None and not samples_only:
         bad = piece_label_violation(plan, world, tight.tube, ap, tol=near, labels=tight.labels, words=words)
-    if bad:
-        return dataclasses.replace(verdict, ok=False, violation=bad)
-    return verdict
+    return bad
 
 
 def _first_violation(plan: Plan, world, formula: Formula, *, free_end: bool, semantics: str, samples_only: bool,
