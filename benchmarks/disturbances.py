@@ -21,7 +21,9 @@ violation among ``--runs`` uniform and ``--runs`` vertex disturbances
 between samples; the labels of the regions the spec names).  ``--bisect WORLD`` then finds the largest f
 with a robust ``sat`` for that world at the first dt, to 5 % (relative), by
 bisection from the largest f of the table that was ``sat``.  One JSON line
-per run; a Markdown table at the end.  No timing assertion anywhere:
+per run; a Markdown table at the end.  The specs are parsed once before
+any timing (the parser's tables are built on the first parse of a process,
+which would otherwise land in the first plan's time, the nominal's).  No timing assertion anywhere:
 report the load average (``uptime``) with the times.
 """
 
@@ -40,6 +42,7 @@ from ltlplan import plan
 from ltlplan.continuous.robust import tube_of
 from ltlplan.planner import quality
 from ltlplan.planner.simulate import simulate
+from ltlplan.spec import parse
 from ltlplan.world import World
 
 WORLDS = Path(__file__).resolve().parents[1] / "specs" / "worlds"
@@ -156,6 +159,8 @@ def main(argv=None) -> None:
     ap.add_argument("--bisect", choices=list(SPECS), default=None)
     ap.add_argument("--out", default=None, help="also write the JSON lines here")
     args = ap.parse_args(argv)
+    for spec in SPECS.values():  # the parser's tables are built once per process: in no plan's time
+        parse(spec)
     rows = []
     out = open(args.out, "w", encoding="utf-8") if args.out else None
     try:
