@@ -19,7 +19,7 @@ from ltlplan.abstraction import abstract
 from ltlplan.continuous import robust
 from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem
 from ltlplan.planner.simulate import simulate
-from ltlplan.spec import holds_lasso, parse
+from ltlplan.spec import holds_finite, holds_lasso, parse
 from ltlplan.spec.semantics import holds_ltlf
 from ltlplan.spec.transform import polarities
 from ltlplan.verify import verify_plan
@@ -72,6 +72,8 @@ def test_a_dominating_trace_with_inserted_letters_satisfies_an_x_free_formula(f,
     finite, _ = _disturbed(word, None, signs, data.draw)
     if holds_ltlf(f, word):
         assert holds_ltlf(f, finite)
+    if holds_finite(f, word):  # the free end's pessimistic semantics
+        assert holds_finite(f, finite)
 
 
 def test_with_x_an_inserted_letter_breaks_the_alignment():

@@ -57,7 +57,6 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
         words = [world.labels_at(p, tol=tol) for p in plan.positions]
     no_outside = frozenset() if labels is None else labels.no_outside
     no_inside = frozenset() if labels is None else labels.no_inside
-    res = tol / 8
     for t in range(steps):
         h = H[t]
         if not np.any(h > tol):
@@ -67,32 +66,29 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
         lo, hi = np.min(ctrl, axis=0), np.max(ctrl, axis=0)  # the piece lies in its control points' hull
         for r in names:
             shape = world.regions[r]
-            if far(shape, lo, hi, h, tol):  # the tube meets no point of the region: nothing to subdivide
-                why = _piece_problem(r in words[t], r in words[t + 1], [], [], None, inside=r not in no_inside,
-                                     outside=r not in no_outside)
-                if why:
-                    return _piece_words(t, h, why, r)
-                continue
-            inner = erode_shape(shape, box, "outer", tol)
-            grown = geo.merge([iv for pc in geo.pieces_of(shape, box)
-                               for iv in geo.piece_intervals(pc, ctrl, -tol, resolution=res)], ctrl, 0.0)
-            core = [] if inner.empty else geo.merge(
-                [iv for pc in geo.pieces_of(inner) for iv in geo.piece_intervals(pc, ctrl, tol, resolution=res)],
-                ctrl, tol)
+            # a tube that meets no point of the region: no interval to subdivide for
+            grown, core = ([], []) if far(shape, lo, hi, h, tol) else _bands(shape, box, ctrl, tol)
+
             def at(s: float, end: float, ctrl=ctrl) -> bool:
                 return float(np.linalg.norm(geo.path_point(ctrl, s) - geo.path_point(ctrl, end))) <= tol
 
             why = _piece_problem(r in words[t], r in words[t + 1], grown, core, at, inside=r not in no_inside,
                                  outside=r not in no_outside)
             if why:
-                return _piece_words(t, h, why, r)
+                return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
+                        f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
     return None
 
 
-def _piece_words(t: int, h, why: str, r: str) -> str:
-    """Piece t's violation of the rule for region r in words."""
-    return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
-            f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
+def _bands(shape, box: Footprint, ctrl, tol: float) -> tuple[list, list]:
+    """The intervals of s where the piece ``ctrl`` meets ``shape ⊕ box`` and where it lies in ``shape ⊖ box``."""
+    res = tol / 8
+    inner = erode_shape(shape, box, "outer", tol)
+    grown = geo.merge([iv for pc in geo.pieces_of(shape, box)
+                       for iv in geo.piece_intervals(pc, ctrl, -tol, resolution=res)], ctrl, 0.0)
+    core = [] if inner.empty else geo.merge(
+        [iv for pc in geo.pieces_of(inner) for iv in geo.piece_intervals(pc, ctrl, tol, resolution=res)], ctrl, tol)
+    return grown, core
 
 
 def _piece_problem(first: bool, last: bool, grown: list, core: list, at, *, inside: bool = True,
