@@ -1,7 +1,7 @@
 """Disturbances: robust against nominal plans under simulated disturbances, and the largest bound with a robust plan.
 
 ``python -m benchmarks.disturbances [--worlds rooms maze2 maze4] [--systems double random10] [--dt 0.5 0.25]
-[--fractions 0 0.01 0.05 0.1 0.2] [--runs N] [--timeout T] [--bisect WORLD] [--out JSONL]``
+[--fractions 0 0.01 0.05 0.1 0.2] [--runs N] [--timeout T] [--repeat R] [--bisect WORLD] [--out JSONL]``
 
 Each instance is a bundled world (``specs/worlds/``: the rooms world with
 ``F goal & G !hazard``, the mazes with ``F goal``) with its robot — the
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -81,11 +82,14 @@ class Timed:
     seconds: float
 
 
-def timed_plan(world: World, spec: str, timeout: float) -> Timed:
-    """``plan(world, spec)`` and its wall-clock time."""
-    started = time.perf_counter()
-    found = plan(world, spec, timeout=timeout)
-    return Timed(found, time.perf_counter() - started)
+def timed_plan(world: World, spec: str, timeout: float, repeat: int = 1) -> Timed:
+    """``plan(world, spec)`` and its wall-clock time: the median of ``repeat`` plans (the last plan's answer)."""
+    seconds = []
+    for _ in range(max(1, repeat)):
+        started = time.perf_counter()
+        found = plan(world, spec, timeout=timeout)
+        seconds.append(time.perf_counter() - started)
+    return Timed(found, statistics.median(seconds))
 
 
 def clearance(found, world: World) -> float | None:
@@ -114,10 +118,10 @@ def _failed(found, world, spec: str, runs: int, seed: int) -> dict:
 
 
 def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float, nominal: Timed,
-            system: str = "double") -> dict:
+            system: str = "double", repeat: int = 1) -> dict:
     """One row: the robust plan of the instance and the simulated violations of it and of ``nominal``."""
     world = instance(name, dt, fraction, system)
-    robust = timed_plan(world, SPECS[name], timeout)
+    robust = timed_plan(world, SPECS[name], timeout, repeat)
     found = robust.plan
     row = {"world": name, "system": system, "dt": dt, "fraction": fraction, "status": found.status.value,
            "K": found.horizon if found.found else None, "time_s": round(robust.seconds, 3),
@@ -156,6 +160,8 @@ def main(argv=None) -> None:
     ap.add_argument("--fractions", nargs="+", type=float, default=[0.0, 0.01, 0.05, 0.1, 0.2])
     ap.add_argument("--runs", type=int, default=10_000, help="simulated runs per plan and mode (default 10000)")
     ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="plan each instance this many times and report the median time (default 1)")
     ap.add_argument("--bisect", choices=list(SPECS), default=None)
     ap.add_argument("--out", default=None, help="also write the JSON lines here")
     args = ap.parse_args(argv)
@@ -167,9 +173,10 @@ def main(argv=None) -> None:
         for name in args.worlds:
             for system in args.systems:
                 for dt in args.dt:
-                    nominal = timed_plan(instance(name, dt, 0.0, system), SPECS[name], args.timeout)
+                    nominal = timed_plan(instance(name, dt, 0.0, system), SPECS[name], args.timeout, args.repeat)
                     for f in args.fractions:
-                        row = measure(name, dt, f, runs=args.runs, timeout=args.timeout, nominal=nominal, system=system)
+                        row = measure(name, dt, f, runs=args.runs, timeout=args.timeout, nominal=nominal, system=system,
+                                      repeat=args.repeat)
                         rows.append(row)
                         line = json.dumps(row)
                         print(line, flush=True)
