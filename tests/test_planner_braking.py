@@ -36,6 +36,15 @@ def context(world, text, *, semantics="ltl", free_end=False):
     return ctx, state
 
 
+def brake(world, text, **question):
+    """The braking stage on ``world`` and ``text`` with a spying run: ``(found, calls, state)``."""
+    ctx, state = context(world, text, **question)
+    run, calls = spying()
+    found = braked(ctx, state, PlanOptions(timeout=30, semantics=question.get("semantics", "ltl"),
+                                           free_end=question.get("free_end", False)), run)
+    return found, calls, state
+
+
 def spying():
     calls = []
 
@@ -58,9 +67,7 @@ def test_a_fast_start_across_a_corner_is_planned_braking_first():
 
 def test_the_rest_is_the_formula_progressed_through_the_stops_letters_from_its_rest():
     world = World.from_dict(FAST)
-    ctx, state = context(world, "F b & G F a")
-    run, calls = spying()
-    found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run)
+    found, calls, _ = brake(world, "F b & G F a")
     assert found is not None and len(calls) == 1
     rest_world, formula, options = calls[0]
     s = int(np.argmax(np.all(np.isclose(found.plan.states, rest_world.robot.x0), axis=1)))
@@ -94,9 +101,8 @@ WALL = {"workspace": {"box": [[0.0, 4.2], [0.0, 6.2]]},
 
 
 def test_a_stop_through_an_obstacle_plans_nothing_and_sets_no_candidate_aside():
-    ctx, state = context(World.from_dict(WALL), "G F a & G F b")
-    run, calls = spying()
-    assert braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run) is None and not calls
+    found, calls, state = brake(World.from_dict(WALL), "G F a & G F b")
+    assert found is None and not calls
     assert state.tally.verification_failures == 0  # an unsat of the search stays possible
 
 
@@ -141,9 +147,7 @@ EDGE = {"workspace": {"box": [[0.0, 5.7], [0.0, 8.3]]},
 
 def test_a_stop_whose_path_would_leave_the_box_between_samples_is_solved_again_with_more_room():
     world = World.from_dict(EDGE)
-    ctx, state = context(world, "F goal")
-    run, calls = spying()
-    found = braked(ctx, state, PlanOptions(timeout=30, semantics="ltl"), run)
+    found, calls, _ = brake(world, "F goal")
     assert found is not None and len(calls) == 1
     assert verify_plan(found.plan, world, "F goal").ok
     assert calls[0][0].robot.x0[1] < 8.3 - 1e-3  # the stop keeps more than the margin from the top face
@@ -152,9 +156,7 @@ def test_a_stop_whose_path_would_leave_the_box_between_samples_is_solved_again_w
 def test_finite_runs_brake_with_their_own_progression():
     world = World.from_dict(FAST)
     for semantics, free_end, words in (("ltl", True, "free"), ("ltlf", False, "ltlf")):
-        ctx, state = context(world, "F a & G !bad", semantics=semantics, free_end=free_end)
-        run, calls = spying()
-        found = braked(ctx, state, PlanOptions(timeout=30, semantics=semantics, free_end=free_end), run)
+        found, calls, _ = brake(world, "F a & G !bad", semantics=semantics, free_end=free_end)
         assert found is not None and len(calls) == 1
         s = int(np.argmax(np.all(np.isclose(found.plan.states, calls[0][0].robot.x0), axis=1)))
         letters = [frozenset(found.plan.labels[t]) & {"a", "bad"} for t in range(s)]
