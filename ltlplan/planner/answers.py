@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from ltlplan.options import StoppedIn
 from ltlplan.planner import quality
+from ltlplan.planner.budget import clock
 from ltlplan.planner.context import RunContext, RunState
 from ltlplan.plans import SAT, UNKNOWN, UNSAT, Dynamics, Plan, Status
 from ltlplan.verify import geometry_tolerance, verify_plan
@@ -109,11 +110,8 @@ def verified(ctx: RunContext, state: RunState, cells, loop, result) -> Plan | No
     ``unknown`` (stopped in ``verification``).
     """
     found = plan_of(ctx, state, cells, loop, result)
-    t = state.tally.elapsed()
-    try:
+    with clock(state.tally, "time_verify_s"):
         verdict = verify_plan(found, ctx.truth, ctx.formula, **ctx.question, deadline=state.deadline)
-    finally:
-        state.tally.time_verify_s += state.tally.elapsed() - t
     if verdict.ok:
         return found
     state.tally.failed_verification(verdict.violation)

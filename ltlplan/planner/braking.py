@@ -104,13 +104,11 @@ def _verified(ctx: RunContext, state: RunState, plan, formula) -> bool:
     A failure is not the search's: it sets aside no candidate, so it is not counted among the run's
     verification failures (which forbid an ``unsat``).
     """
-    t = state.tally.elapsed()
-    try:
-        return verify_plan(plan, ctx.truth, formula, **ctx.question, deadline=state.deadline).ok
-    except TimeLimitReached:
-        return False
-    finally:
-        state.tally.time_verify_s += state.tally.elapsed() - t
+    with clock(state.tally, "time_verify_s"):
+        try:
+            return verify_plan(plan, ctx.truth, formula, **ctx.question, deadline=state.deadline).ok
+        except TimeLimitReached:
+            return False
 
 
 def _exact(ctx: RunContext, states: np.ndarray):

@@ -14,7 +14,7 @@ from __future__ import annotations
 from ltlplan.continuous import check
 from ltlplan.errors import SolverError
 from ltlplan.planner.answers import plan_of, verified
-from ltlplan.planner.budget import lp_clock
+from ltlplan.planner.budget import clock, lp_clock
 from ltlplan.planner.context import Checker, RunContext, RunState
 from ltlplan.plans import Plan
 from ltlplan.verify import verify_plan
@@ -53,9 +53,8 @@ def resolved(ctx: RunContext, state: RunState, cand) -> Plan | None:
         if not result.feasible:
             continue
         found = plan_of(ctx, state, cand.cells, cand.loop, result)
-        t = tally.elapsed()
-        verdict = verify_plan(found, ctx.truth, ctx.formula, **ctx.question)
-        tally.time_verify_s += tally.elapsed() - t
+        with clock(tally, "time_verify_s"):
+            verdict = verify_plan(found, ctx.truth, ctx.formula, **ctx.question)
         if verdict.ok:
             state.plan_problem, state.plan_session = problem, session  # the objective's re-solve keeps this margin
             return found
