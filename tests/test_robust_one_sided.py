@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from unittest import mock
 
+import json
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -17,8 +19,10 @@ from hypothesis import strategies as st
 from ltlplan import plan
 from ltlplan.abstraction import abstract
 from ltlplan.continuous import robust
+from ltlplan.cli.main import main
 from ltlplan.continuous.problem import LABEL_ROW, ContinuousProblem
 from ltlplan.planner.simulate import simulate
+from ltlplan.plans import save_plan
 from ltlplan.spec import holds_finite, holds_lasso, parse
 from ltlplan.spec.semantics import holds_ltlf
 from ltlplan.spec.transform import polarities
@@ -97,7 +101,7 @@ def _corridor(regions: dict, y0: float = 1.5, low: float = 1.25, high: float = 1
 STRIP_GOAL = {"goal": {"polygon": [[3, 1.5], [9.5, 1.5], [9.5, 2.9], [7, 2.9], [7, 1.6], [3, 1.6]]}}
 
 
-def test_a_goal_only_wanted_needs_no_outside_margin_so_a_plan_along_its_thin_arm_is_robust():
+def test_a_goal_only_wanted_needs_no_outside_margin_so_a_plan_along_its_thin_arm_is_robust(tmp_path, capsys):
     world = _corridor(STRIP_GOAL)
     with mock.patch.object(robust, "label_exemptions", return_value=(frozenset(), frozenset())):
         old = plan(world, "F goal", timeout=60)  # both sides guarded: the tube along the strip meets the goal
@@ -107,8 +111,16 @@ def test_a_goal_only_wanted_needs_no_outside_margin_so_a_plan_along_its_thin_arm
     both = 0
     for mode in ("uniform", "vertex", "worst"):
         assert simulate(found, world, runs=200, mode=mode, seed=0, formula="F goal").count == 0
+        assert simulate(found, world, runs=200, mode=mode, seed=0).count == 0  # the plan's own spec by default
         both += simulate(found, world, runs=200, mode=mode, seed=0, atoms={"goal"}).count
     assert both > 0  # disturbed runs do enter the strip where the nominal's word has no goal: harmless for F goal
+    save_plan(found, str(tmp_path / "p.json"))
+    (tmp_path / "w.json").write_text(json.dumps(world.to_dict()))
+    args = ["simulate", str(tmp_path / "p.json"), "--world", str(tmp_path / "w.json"), "--runs", "200", "--seed", "0",
+            "--disturbance", "vertex"]
+    capsys.readouterr()
+    assert main(args) == 0 and "labels compared: of the plan's spec, F goal" in capsys.readouterr().out
+    assert main([*args, "--all-regions"]) == 1 and "every region's, on both sides" in capsys.readouterr().out
 
 
 def _label_rows(world: World, spec: str) -> int:

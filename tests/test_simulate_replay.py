@@ -110,7 +110,11 @@ def gap_plan():
 
 
 def _same(found, world, runs, atoms=None):
-    """simulate and the oracle agree on the same draws, in every mode; the violations of each mode."""
+    """simulate and the oracle agree on the same draws, in every mode; the violations of each mode.
+
+    The oracle compares labels on both sides: ``atoms`` (default every region of the world) given alone asks that.
+    """
+    atoms = frozenset(world.regions) if atoms is None else atoms
     kinds = {}
     for mode in MODES:
         loop = closed_loop(found, world, mode=mode, atoms=atoms)

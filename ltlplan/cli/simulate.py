@@ -23,8 +23,11 @@ def register(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("plan", metavar="PLAN", help="a plan file (JSON) written by 'ltlplan run --out'")
     p.add_argument("--world", required=True, metavar="W", help="the world file (JSON) with robot.disturbance")
-    p.add_argument("--spec", metavar="S", help="the spec file: compare only its regions' labels, those an X-free spec reads with one "
-                   "polarity on one side only (default: all regions, both sides)")
+    labels = p.add_mutually_exclusive_group()
+    labels.add_argument("--spec", metavar="S", help="the spec file whose regions' labels are compared, those an X-free spec reads "
+                        "with one polarity on one side only (default: the plan's own spec)")
+    labels.add_argument("--all-regions", action="store_true",
+                        help="compare every region's label on both sides, whatever the spec reads")
     p.add_argument("--runs", type=int, default=100, metavar="N", help="the number of runs (default 100)")
     p.add_argument("--disturbance", choices=("uniform", "vertex", "worst"), default="uniform",
                    help="how each step's disturbance is drawn (default uniform)")
@@ -47,14 +50,24 @@ def run(args) -> int:
         raise InputError(f"--runs must be >= 1, got {args.runs}")
     if not plan.found:
         raise InputError(f"{args.plan}: the plan's status is {plan.status.value}: there is no trajectory to simulate")
-    formula = None
+    formula, atoms = None, None
     if args.spec:
         from ltlplan.cli.inputs import SpecInput
 
         formula = SpecInput("file", args.spec).read()[1]
-    result = simulate(plan, world, runs=args.runs, mode=args.disturbance, seed=args.seed, formula=formula)
+        labels = f"of the spec in {args.spec}"
+        if str(formula) != plan.spec:
+            labels += f" (not the plan's own spec, {plan.spec})"
+    elif args.all_regions:
+        atoms = frozenset(world.regions)
+        labels = "every region's, on both sides"
+    else:
+        formula = _plan_spec(plan, args.plan)
+        labels = f"of the plan's spec, {plan.spec}"
+    result = simulate(plan, world, runs=args.runs, mode=args.disturbance, seed=args.seed, formula=formula, atoms=atoms)
     kind = "robust" if "robust" in plan.extra else "nominal (made without the disturbance)"
     print(f"simulated {result.runs} runs of {result.steps} steps, {args.disturbance} disturbances, {kind} plan")
+    print(f"labels compared: {labels}")
     print(f"violations: {result.count} in {result.failed_runs} of {result.runs} runs")
     for v in result.first(SHOWN):
         print(f"  run {v.run}, step {v.step}, {v.constraint}: {v.detail}")
@@ -64,6 +77,13 @@ def run(args) -> int:
         _plot(world, plan, result, args.plot)
         print(f"wrote {args.plot}")
     return 0 if not result.count else 1
+
+
+def _plan_spec(plan, path: str):
+    """The plan file's own spec, parsed (errors name the plan file's ``spec``)."""
+    from ltlplan.spec import parse
+
+    return parse(plan.spec, source=f"{path}: spec")
 
 
 def _plot(world, plan, result, path: str) -> None:

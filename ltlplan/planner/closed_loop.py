@@ -101,6 +101,8 @@ def closed_loop(plan: Plan, world, *, mode: str = "uniform", K=None, atoms=None,
     if K is None:
         stated = plan.extra.get("robust", {}) if hasattr(plan.extra, "get") else {}
         K = stated.get("K", dist.K) if isinstance(stated, dict) else dist.K
+    if formula is None and atoms is None:
+        formula = plan.spec  # what the plan promises; ``atoms`` alone asks for those regions on both sides
     if isinstance(formula, str):
         formula = parse(formula)
     if atoms is None and formula is not None:

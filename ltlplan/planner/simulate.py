@@ -144,11 +144,11 @@ def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed:
     """Simulate ``runs`` closed-loop runs of ``plan`` in ``world`` (which has a disturbance); see the module docstring.
 
     ``K`` is the feedback gain: by default the plan's (``extra["robust"]["K"]``)
-    or, for a plan made without the disturbance, the world's.  ``atoms``: the
-    regions whose labels are compared (default: the formula's, or every
-    region of the world).  ``formula`` (a formula or its text; None: every
-    label compared on both sides): the plan's, whose one-polarity atoms are
-    checked on one side only.
+    or, for a plan made without the disturbance, the world's.  ``formula`` (a
+    formula or its text; by default the plan's own spec, ``plan.spec``): its
+    regions' labels are compared, those it reads with one polarity on one
+    side only.  ``atoms`` alone (no ``formula``) compares exactly those
+    regions, on both sides.
     """
     loop = closed_loop(plan, world, mode=mode, K=K, atoms=atoms, formula=formula)
     e0, D = draw(loop, runs, np.random.default_rng(seed))
