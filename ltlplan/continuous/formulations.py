@@ -65,19 +65,28 @@ class _Rows:
 
 
 def _position_blocks(problem: ContinuousProblem, cells, start: int):
-    """``(step, kind, other, key, rows, b_rows, real)`` for every cell, segment and arc block from step ``start`` on.
+    """``(step, kind, other, key, rows, b_rows, real, extra)`` for every cell, segment and arc block from step ``start`` on.
 
     ``rows`` (:class:`_Rows`) is the block's row operator on the state of ``step``
     (``A_rows P`` for a sample; ``A_rows C`` for a middle control point ``C x_t`` of the arc),
     ``key`` names it for the per-run caches, ``real`` marks the rows that get
-    the margin.
+    the margin and ``extra`` is what its label rows keep beyond it
+    (:meth:`ContinuousProblem.label_extra`, found once per cell or pair of cells).
     """
     K = len(cells) - 1
     P = np.eye(problem.robot.n)[list(problem.robot.position)]
+    extras: dict = {}
+
+    def extra(key, A_rows, real):
+        if key not in extras:
+            extras[key] = problem.label_extra(A_rows, real)
+        return extras[key]
+
     for t in range(start, K + 1):
         c = cells[t]
         cell = problem.cells[c]
-        yield t, CELL, -1, ("cell", c), _Rows(cell.A, ("position",), P), cell.b, problem.real[c]
+        key = ("cell", c)
+        yield t, CELL, -1, key, _Rows(cell.A, ("position",), P), cell.b, problem.real[c], extra(key, cell.A, problem.real[c])
     if problem.samples_only:
         return
     arc = problem.arrays.arc
@@ -86,14 +95,14 @@ def _position_blocks(problem: ContinuousProblem, cells, start: int):
         if i != j:
             tr = problem.transition(i, j)
             key = ("seg", min(i, j), max(i, j))
-            yield t, SEG, t + 1, key, _Rows(tr.A, ("position",), P), tr.b, tr.real
-            yield t + 1, SEG, t, key, _Rows(tr.A, ("position",), P), tr.b, tr.real
             A_rows, b_rows, real = tr.A, tr.b, tr.real
+            yield t, SEG, t + 1, key, _Rows(tr.A, ("position",), P), tr.b, tr.real, extra(key, A_rows, real)
+            yield t + 1, SEG, t, key, _Rows(tr.A, ("position",), P), tr.b, tr.real, extra(key, A_rows, real)
         else:
             key = ("cell", i)
             A_rows, b_rows, real = problem.cells[i].A, problem.cells[i].b, problem.real[i]
         for a, C in enumerate(arc):  # the arc's middle control points, in the set that holds the move
-            yield t, ARC, t + 1, ("arc", a) + key, _Rows(A_rows, ("arc", a), C), b_rows, real
+            yield t, ARC, t + 1, ("arc", a) + key, _Rows(A_rows, ("arc", a), C), b_rows, real, extra(key, A_rows, real)
 
 
 def _joined(extras: list, counts) -> np.ndarray | None:
@@ -253,9 +262,9 @@ def _condensed_blocks(session: LpSession, cells: tuple[int, ...], s: int) -> lis
     problem = session.problem
     arrays, K = problem.arrays, len(cells) - 1
     blocks = []
-    for t, k, o, key, rows, b_rows, real in _position_blocks(problem, cells, s):
+    for t, k, o, key, rows, b_rows, real, extra in _position_blocks(problem, cells, s):
         ops = _row_powers(session, key, rows)
-        blocks.append((ops, t, k, o, None, b_rows, real, problem.label_extra(rows.W, real)))  # lo None: -inf
+        blocks.append((ops, t, k, o, None, b_rows, real, extra))  # lo None: -inf
     finite = np.flatnonzero(np.isfinite(arrays.lower) | np.isfinite(arrays.upper))
     if len(finite):
         ops = _powers(session, ("bound",), lambda: np.eye(problem.robot.n)[finite])
@@ -395,11 +404,14 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
 
     if K > 0:
         add_block(*_dynamics_triplets(robot, K), K * n, DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
-    for t, k, o, _, rows, b_rows, real in _position_blocks(problem, cells, 0):
-        cnt = len(b_rows)
-        L = rows.matrix()  # (cnt, n) over the state of step t
-        r, c = np.nonzero(L)
-        add_block(r, n * t + c, L[r, c], cnt, k, t, o, -np.inf, b_rows, real, problem.label_extra(rows.W, real))
+    nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
+    for t, k, o, key, rows, b_rows, real, extra in _position_blocks(problem, cells, 0):
+        if key not in nonzeros:
+            L = rows.matrix()
+            r, c = np.nonzero(L)
+            nonzeros[key] = (r, c, L[r, c])
+        r, c, values = nonzeros[key]
+        add_block(r, n * t + c, values, len(b_rows), k, t, o, -np.inf, b_rows, real, extra)
     if loop is not None:
         rows_local = np.concatenate([np.arange(n), np.arange(n)])
         cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])

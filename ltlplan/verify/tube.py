@@ -57,6 +57,7 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
         words = [world.labels_at(p, tol=tol) for p in plan.positions]
     no_outside = frozenset() if labels is None else labels.no_outside
     no_inside = frozenset() if labels is None else labels.no_inside
+    bands = _Bands(tol)
     for t in range(steps):
         h = H[t]
         if not np.any(h > tol):
@@ -66,29 +67,52 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
         lo, hi = np.min(ctrl, axis=0), np.max(ctrl, axis=0)  # the piece lies in its control points' hull
         for r in names:
             shape = world.regions[r]
+            inside, outside = r not in no_inside, r not in no_outside
             # a tube that meets no point of the region: no interval to subdivide for
-            grown, core = ([], []) if far(shape, lo, hi, h, tol) else _bands(shape, box, ctrl, tol)
+            grown, core = ([], []) if far(shape, lo, hi, h, tol) else bands(r, shape, box, ctrl, grown=outside,
+                                                                              core=inside)
 
             def at(s: float, end: float, ctrl=ctrl) -> bool:
                 return float(np.linalg.norm(geo.path_point(ctrl, s) - geo.path_point(ctrl, end))) <= tol
 
-            why = _piece_problem(r in words[t], r in words[t + 1], grown, core, at, inside=r not in no_inside,
-                                 outside=r not in no_outside)
+            why = _piece_problem(r in words[t], r in words[t + 1], grown, core, at, inside=inside, outside=outside)
             if why:
                 return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
                         f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
     return None
 
 
-def _bands(shape, box: Footprint, ctrl, tol: float) -> tuple[list, list]:
-    """The intervals of s where the piece ``ctrl`` meets ``shape ⊕ box`` and where it lies in ``shape ⊖ box``."""
-    res = tol / 8
-    inner = erode_shape(shape, box, "outer", tol)
-    grown = geo.merge([iv for pc in geo.pieces_of(shape, box)
-                       for iv in geo.piece_intervals(pc, ctrl, -tol, resolution=res)], ctrl, 0.0)
-    core = [] if inner.empty else geo.merge(
-        [iv for pc in geo.pieces_of(inner) for iv in geo.piece_intervals(pc, ctrl, tol, resolution=res)], ctrl, tol)
-    return grown, core
+class _Bands:
+    """The intervals of s where a piece meets ``shape ⊕ box`` and where it lies in ``shape ⊖ box``.
+
+    The pieces of ``shape ⊕ box`` and the eroded ``shape ⊖ box`` depend only
+    on the region and the box, which the tube repeats from step to step (its
+    all-time bound), so each is found once per region and box.  Only the
+    side asked for is computed (``grown``, ``core``); the other is ``[]``.
+    """
+
+    def __init__(self, tol: float) -> None:
+        self.tol = tol
+        self._grown: dict = {}
+        self._core: dict = {}
+
+    def __call__(self, name: str, shape, box: Footprint, ctrl, *, grown: bool = True,
+                 core: bool = True) -> tuple[list, list]:
+        tol, res = self.tol, self.tol / 8
+        key = (name, box.half_widths)
+        out_grown, out_core = [], []
+        if grown:
+            if key not in self._grown:
+                self._grown[key] = geo.pieces_of(shape, box)
+            out_grown = geo.merge([iv for pc in self._grown[key]
+                                   for iv in geo.piece_intervals(pc, ctrl, -tol, resolution=res)], ctrl, 0.0)
+        if core:
+            if key not in self._core:
+                inner = erode_shape(shape, box, "outer", tol)
+                self._core[key] = () if inner.empty else tuple(geo.pieces_of(inner))
+            out_core = [] if not self._core[key] else geo.merge(
+                [iv for pc in self._core[key] for iv in geo.piece_intervals(pc, ctrl, tol, resolution=res)], ctrl, tol)
+        return out_grown, out_core
 
 
 def _piece_problem(first: bool, last: bool, grown: list, core: list, at, *, inside: bool = True,
