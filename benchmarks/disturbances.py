@@ -1,7 +1,7 @@
 """Disturbances: robust against nominal plans under simulated disturbances, and the largest bound with a robust plan.
 
 ``python -m benchmarks.disturbances [--worlds rooms maze2 maze4] [--systems double random10] [--dt 0.5 0.25]
-[--fractions 0 0.01 0.05 0.1 0.2] [--runs N] [--timeout T] [--repeat R] [--bisect WORLD] [--out JSONL]``
+[--fractions 0 0.01 0.05 0.1 0.2] [--runs N] [--timeout T] [--repeat R] [--bisect WORLD ...] [--out JSONL]``
 
 Each instance is a bundled world (``specs/worlds/``: the rooms world with
 ``F goal & G !hazard``, the mazes with ``F goal``) with its robot — the
@@ -18,9 +18,10 @@ world's shapes, :func:`ltlplan.planner.quality.clearance`) and that of the
 plan made without the disturbance, and, for both plans, the runs with a
 violation among ``--runs`` uniform and ``--runs`` vertex disturbances
 (:func:`ltlplan.planner.simulate.simulate`, which also checks the labels
-between samples; the labels of the regions the spec names).  ``--bisect WORLD`` then finds the largest f
-with a robust ``sat`` for that world at the first dt, to 5 % (relative), by
-bisection from the largest f of the table that was ``sat``.  One JSON line
+between samples; the labels of the regions the spec names).  ``--bisect WORLD ...`` then brackets the largest f
+with a robust ``sat`` for those worlds and every system at the first dt, to 5 % (relative), by
+doubling and bisection from the largest f of the table that was ``sat``, with what the plan at the bracket's
+top answered (``unsat`` and why, or ``unknown``: only the time limit).  One JSON line
 per run; a Markdown table at the end.  The specs are parsed once before
 any timing (the parser's tables are built on the first parse of a process,
 which would otherwise land in the first plan's time, the nominal's).  No timing assertion anywhere:
@@ -138,17 +139,45 @@ def measure(name: str, dt: float, fraction: float, *, runs: int, timeout: float,
     return row
 
 
-def bisect(name: str, dt: float, lo: float, hi: float, *, timeout: float) -> tuple[float, float, int]:
-    """``(lo, hi, plans)``: lo has a robust ``sat``, hi not, ``hi - lo <= BISECT_PRECISION · hi``."""
-    count = 0
+def bisect(name: str, dt: float, lo: float, hi: float, *, timeout: float, system: str = "double") -> dict:
+    """The bracket ``lo < hi`` of the largest f with a robust ``sat``: lo has one, hi not, ``hi - lo <= BISECT_PRECISION · hi``.
+
+    Returns ``{"lo", "hi", "plans", "hi_status", "hi_reason"}``: the number of
+    bisection plans, and what the plan at hi answered (``unsat`` with its
+    reason, or ``unknown`` when the time limit bit: then hi is only where
+    this limit stops finding one).
+    """
+    count, last = 0, None
     while hi - lo > BISECT_PRECISION * hi:
         mid = 0.5 * (lo + hi)
         count += 1
-        if plan(instance(name, dt, mid), SPECS[name], timeout=timeout).found:
+        found = plan(instance(name, dt, mid, system), SPECS[name], timeout=timeout)
+        if found.found:
             lo = mid
         else:
-            hi = mid
-    return lo, hi, count
+            hi, last = mid, found
+    return {"lo": lo, "hi": hi, "plans": count, "hi_status": None if last is None else last.status.value,
+            "hi_reason": None if last is None else (last.stats.unsat_reason or last.stats.stopped_in or "")}
+
+
+def largest_bound(rows: list[dict], name: str, system: str, dt: float, *, timeout: float) -> dict:
+    """The bisection for one world, system and dt, from the largest f of ``rows`` with a robust ``sat``."""
+    sat = [r["fraction"] for r in rows
+           if r["world"] == name and r["system"] == system and r["dt"] == dt and r["status"] == "sat"]
+    lo = max(sat, default=0.0)
+    hi = 2 * max(lo, 0.05)
+    doubling, last = 0, None
+    while True:
+        doubling += 1
+        last = plan(instance(name, dt, hi, system), SPECS[name], timeout=timeout)
+        if not last.found:
+            break
+        lo, hi = hi, 2 * hi
+    result = bisect(name, dt, lo, hi, timeout=timeout, system=system)
+    if result["hi_status"] is None:  # hi was never lowered: the doubling's last plan is hi's answer
+        result.update(hi_status=last.status.value, hi_reason=last.stats.unsat_reason or last.stats.stopped_in or "")
+    return {"world": name, "system": system, "dt": dt, "plans": result["plans"] + doubling,
+            **{k: v for k, v in result.items() if k != "plans"}}
 
 
 def main(argv=None) -> None:
@@ -162,7 +191,8 @@ def main(argv=None) -> None:
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--repeat", type=int, default=1,
                     help="plan each instance this many times and report the median time (default 1)")
-    ap.add_argument("--bisect", choices=list(SPECS), default=None)
+    ap.add_argument("--bisect", nargs="+", choices=list(SPECS), default=None, metavar="WORLD",
+                    help="bracket the largest f with a robust sat to 5 %% for these worlds, every system, the first dt")
     ap.add_argument("--out", default=None, help="also write the JSON lines here")
     args = ap.parse_args(argv)
     for spec in SPECS.values():  # the parser's tables are built once per process: in no plan's time
@@ -182,21 +212,22 @@ def main(argv=None) -> None:
                         print(line, flush=True)
                         if out:
                             out.write(line + "\n")
-        if args.bisect:
-            dt = args.dt[0]
-            sat = [r["fraction"] for r in rows
-                   if r["world"] == args.bisect and r["system"] == "double" and r["dt"] == dt and r["status"] == "sat"]
-            lo = max(sat, default=0.0)
-            hi = 2 * max(lo, 0.05)
-            while plan(instance(args.bisect, dt, hi), SPECS[args.bisect], timeout=args.timeout).found:
-                lo, hi = hi, 2 * hi
-            lo, hi, count = bisect(args.bisect, dt, lo, hi, timeout=args.timeout)
-            print(f"largest robust bound for {args.bisect} at dt {dt:g}: f in [{lo:.4g}, {hi:.4g}] of u_max "
-                  f"({count} bisection plans)")
+        bounds = []
+        for name in args.bisect or ():
+            for system in args.systems:
+                found = largest_bound(rows, name, system, args.dt[0], timeout=args.timeout)
+                bounds.append(found)
+                line = json.dumps({"bisection": found})
+                print(line, flush=True)
+                if out:
+                    out.write(line + "\n")
     finally:
         if out:
             out.close()
     print(table(rows, args.runs))
+    if bounds:
+        print()
+        print(bounds_table(bounds))
 
 
 def table(rows: list[dict], runs: int) -> str:
@@ -217,6 +248,17 @@ def table(rows: list[dict], runs: int) -> str:
                      f"{r.get('tube_width', 0):.4g} | {number(r.get('clearance_m'), '.3g')} / "
                      f"{number(r.get('nominal_clearance_m'), '.3g')} | {pair(r.get('robust_failed'))} | "
                      f"{pair(r.get('nominal_failed'))} |")
+    return "\n".join(lines)
+
+
+def bounds_table(bounds: list[dict]) -> str:
+    """The Markdown table of the bisections."""
+    lines = ["| world | system | dt | largest f with a robust sat | the first f without one | its answer | plans |",
+             "|---|---|---|---|---|---|---|"]
+    for b in bounds:
+        why = b["hi_status"] + (f" ({b['hi_reason']})" if b.get("hi_reason") else "")
+        lines.append(f"| {b['world']} | {b['system']} | {b['dt']:g} | {b['lo']:.4g} | {b['hi']:.4g} | {why} | "
+                     f"{b['plans']} |")
     return "\n".join(lines)
 
 

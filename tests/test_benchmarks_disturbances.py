@@ -25,21 +25,48 @@ def test_the_random_system_is_pushed_through_its_own_input_matrix():
     assert bench.instance("rooms", 0.5, 0.0, "random10").robot.disturbance is None
 
 
-def test_the_bisection_brackets_the_largest_bound_to_five_percent(monkeypatch):
-    class Answer:
-        def __init__(self, found):
-            self.found = found
+class _Answer:
+    """What the bisection reads of a plan: found, status, stats."""
 
+    def __init__(self, found):
+        from types import SimpleNamespace
+
+        self.found = found
+        self.status = SimpleNamespace(value="sat" if found else "unsat")
+        self.stats = SimpleNamespace(unsat_reason=None if found else "no plan for this feedback law and tube: x",
+                                     stopped_in=None)
+
+
+def _fake_planner(monkeypatch, limit):
     calls = []
 
     def fake_plan(world, spec, timeout):
         bound = float(world.robot.disturbance.hi[0]) / world.robot.u_max
-        calls.append(bound)
-        return Answer(bound <= 0.137)
+        calls.append((world.robot.n, bound))
+        return _Answer(bound <= limit)
 
     monkeypatch.setattr(bench, "plan", fake_plan)
-    lo, hi, count = bench.bisect("maze2", 0.5, 0.1, 0.4, timeout=1.0)
-    assert lo <= 0.137 < hi and hi - lo <= bench.BISECT_PRECISION * hi and count == len(calls)
+    return calls
+
+
+def test_the_bisection_brackets_the_largest_bound_to_five_percent(monkeypatch):
+    calls = _fake_planner(monkeypatch, 0.137)
+    got = bench.bisect("maze2", 0.5, 0.1, 0.4, timeout=1.0)
+    lo, hi = got["lo"], got["hi"]
+    assert lo <= 0.137 < hi and hi - lo <= bench.BISECT_PRECISION * hi and got["plans"] == len(calls)
+    assert got["hi_status"] == "unsat" and got["hi_reason"].startswith("no plan for this feedback law")
+
+
+def test_the_largest_bound_doubles_from_the_table_then_bisects_for_the_given_system(monkeypatch):
+    calls = _fake_planner(monkeypatch, 0.61)
+    rows = [{"world": "rooms", "system": "random10", "dt": 0.5, "fraction": f, "status": s}
+            for f, s in ((0.05, "sat"), (0.1, "sat"), (0.2, "unknown"))]
+    got = bench.largest_bound(rows, "rooms", "random10", 0.5, timeout=1.0)
+    assert {n for n, _ in calls} == {10}  # the random system's instances, not the double integrator's
+    assert np.allclose([b for _, b in calls[:4]], [0.2, 0.4, 0.8, 0.6])  # doubling from 2 x 0.1, then the bisection
+    assert got["lo"] <= 0.61 < got["hi"] and got["hi"] - got["lo"] <= bench.BISECT_PRECISION * got["hi"]
+    assert got["plans"] == len(calls) and got["hi_status"] == "unsat"
+    assert bench.bounds_table([got]).splitlines()[-1].startswith("| rooms | random10 | 0.5 | ")
 
 
 def test_the_table_has_a_row_per_run():
