@@ -92,14 +92,19 @@ class Tube:
     def _steps(self, P: np.ndarray, steps: int) -> tuple[np.ndarray, ...]:
         """The exact half-widths (steps + 1, rows) of ``P e_t``, each middle row block's ``C e_t`` and ``K e_t``.
 
-        One support computation for all of them, kept per (P, steps): the
-        plan file, the verifier and the plot ask for the same steps.
+        One support computation for all of them, kept per (P, steps) (read-only:
+        the plan file, the verifier and the plot ask for the same steps and
+        share the arrays).  The cache is the tube's only state; it never
+        changes an answer.
         """
         key = (np.asarray(P, float).tobytes(), int(steps))
         if key not in self._memo:
             blocks = [np.asarray(P, float), *self.middle, self.K]
             H = _half_widths(self.system.support, np.vstack(blocks), steps).T
-            self._memo[key] = tuple(np.split(H, np.cumsum([len(b) for b in blocks])[:-1], axis=1))
+            parts = tuple(np.array(h) for h in np.split(H, np.cumsum([len(b) for b in blocks])[:-1], axis=1))
+            for h in parts:
+                h.setflags(write=False)
+            self._memo[key] = parts
         return self._memo[key]
 
     def position_steps(self, P: np.ndarray, steps: int) -> np.ndarray:
