@@ -30,7 +30,9 @@ def register(sub) -> argparse.ArgumentParser:
                         help="compare every region's label on both sides, whatever the spec reads")
     p.add_argument("--runs", type=int, default=100, metavar="N", help="the number of runs (default 100)")
     p.add_argument("--disturbance", choices=("uniform", "vertex", "worst"), default="uniform",
-                   help="how each step's disturbance is drawn (default uniform)")
+                   help="how each step's disturbance is drawn (default uniform): uniform in the box, a random vertex, "
+                   "or the worst case of each constraint (the sequence that pushes the error furthest along a face "
+                   "normal, an axis or an input row at a target step)")
     p.add_argument("--seed", type=int, default=None, metavar="S", help="the random seed")
     p.add_argument("--plot", metavar="PNG", help="draw the world, the nominal path and the runs")
     return p

@@ -9,10 +9,19 @@ The disturbance ``d_t`` is drawn (:data:`MODES`):
 
 * ``uniform``: uniformly in the box;
 * ``vertex``: a uniformly drawn vertex of the box each step;
-* ``worst``: a constant vertex that pushes the error's limit furthest along a
-  direction c, ``d = argmax_{d ∈ D} cᵀ(I − A_K)⁻¹E d`` (and e_0 the x0 box's
-  vertex furthest along c), with c the ± position axes in turn, then random
-  directions.
+* ``worst``: the worst case along a constraint: run r pushes the error as far
+  as it can go along a direction c at a target step T, the disturbance
+  sequence that attains the tube's bound ``h_T(c)`` exactly (the error
+  ``e_T = A_K^T e_0 + Σ_{s<T} A_K^{T−1−s} E d_s`` is maximal along c for
+  ``d_s`` the box's vertex furthest along ``Eᵀ (A_Kᵀ)^{T−1−s} c`` and e_0 the x0
+  box's along ``(A_Kᵀ)^T c``), then the constant vertex that pushes the
+  error's limit furthest along c, ``argmax_{d ∈ D} cᵀ(I − A_K)⁻¹E d``.  The
+  directions (:func:`worst_directions`) are the ± position axes, the
+  ± normals of the world's faces (obstacles, workspace, regions) in the
+  position coordinates, ± each input row of K (the input bound) and ± each
+  bounded state coordinate; the (direction, step) pairs are taken with the
+  steps in a spread order (every prefix covers the steps evenly, for every
+  direction), and runs beyond the pairs take random directions and steps.
 
 Every run is checked at its samples and at :data:`PIECE_POINTS` points of
 each path piece (the model's chord or arc through the run's own samples):
@@ -164,8 +173,8 @@ def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """The runs' initial errors e_0 (runs, n) and disturbances d (steps, runs, m) of the loop's mode.
 
     ``uniform`` and ``vertex`` draw every e_0, then each step's disturbances
-    of all runs; ``worst`` draws the random directions after the ± position
-    axes (runs 0 .. 2w-1) and holds each run's vertex for every step.
+    of all runs; ``worst`` plays each run's worst case along its direction
+    and target step (:func:`worst_targets`, the module docstring).
     """
     dist, n, m = loop.dist, loop.A.shape[0], len(loop.dist.lo)
     lo, hi, x0_lo, x0_hi = (np.asarray(a, float) for a in (dist.lo, dist.hi, dist.x0_lo, dist.x0_hi))
@@ -175,15 +184,81 @@ def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     if loop.mode == "vertex":
         e0 = np.where(rng.random((runs, n)) < 0.5, x0_lo, x0_hi)
         return e0, np.where(rng.random((loop.steps, runs, m)) < 0.5, lo, hi)
-    w = len(loop.position)
-    c = np.zeros((runs, n))
-    axes = min(runs, 2 * w)
-    c[np.arange(axes), np.asarray(loop.position)[np.arange(axes) // 2]] = np.where(np.arange(axes) % 2 == 0, 1.0, -1.0)
-    c[axes:] = rng.normal(size=(runs - axes, n))
-    M = (np.eye(n) - (loop.A + loop.B @ loop.K)).T
+    C, T = worst_targets(loop, runs, rng)
+    A_K = loop.A + loop.B @ loop.K
+    M = (np.eye(n) - A_K).T
     # one direction at a time: a batched solve may round a zero component of a ± axis's limit to either sign
-    d = np.array([_vertex(lo, hi, loop.E.T @ np.linalg.solve(M, ci)) for ci in c]).reshape(runs, m)
-    return _vertex(x0_lo, x0_hi, c), np.broadcast_to(d, (loop.steps, runs, m))
+    D = np.empty((loop.steps, runs, m))
+    D[:] = np.array([_vertex(lo, hi, loop.E.T @ np.linalg.solve(M, ci)) for ci in C]).reshape(runs, m)[None]
+    e0 = np.empty((runs, n))
+    Y = C.T.copy()  # column r: (A_Kᵀ)^k c_r
+    for k in range(loop.steps + 1):
+        at = np.flatnonzero(T == k)  # e_0's vertex for the runs whose target is k steps away
+        e0[at] = _vertex(x0_lo, x0_hi, Y[:, at].T)
+        before = np.flatnonzero(T > k)  # d_s with s = T − 1 − k for the runs whose target lies beyond k
+        D[T[before] - 1 - k, before] = _vertex(lo, hi, (loop.E.T @ Y[:, before]).T)
+        Y = A_K.T @ Y
+    return e0, D
+
+
+def worst_directions(loop: ClosedLoop) -> np.ndarray:
+    """The error directions c (rows, in the state's coordinates) the ``worst`` mode pushes along, without repeats.
+
+    ± each position axis, ± the unit normal of every face of the world's
+    obstacles, workspace and regions (as ``Pᵀ a``), ± each row of K (input
+    i's error term ``K_i e``) and ± each state coordinate with a bound.
+    """
+    from ltlplan.verify.geometry import convex_parts
+
+    n, robot = loop.A.shape[0], loop.robot
+    P = np.eye(n)[list(loop.position)]
+    rows = [P, loop.K]
+    shapes = [loop.world.workspace, *(ob.shape for ob in loop.world.obstacles), *loop.world.regions.values()]
+    normals = [np.asarray(A, float) for shape in shapes for A, _, _ in convex_parts(shape)]
+    if normals:
+        N = np.vstack(normals)
+        N = N / np.linalg.norm(N, axis=1, keepdims=True)
+        rows.append(N @ P)
+    if robot.state_bounds is not None:
+        bounded = np.flatnonzero(np.any(np.isfinite(np.asarray(robot.state_bounds, float)), axis=1))
+        rows.append(np.eye(n)[bounded])
+    out: list[np.ndarray] = []
+    seen: set = set()
+    for c in np.vstack(rows):
+        scale = np.linalg.norm(c)
+        if not scale > 0:
+            continue
+        for signed in (c, -c):
+            key = tuple(np.round(signed / scale, 9))
+            if key not in seen:
+                seen.add(key)
+                out.append(signed)
+    return np.array(out).reshape(-1, n)
+
+
+def _spread(steps: int) -> np.ndarray:
+    """The steps 1..steps in an order whose every prefix is spread over them (bit-reversed order)."""
+    if steps < 1:
+        return np.zeros(0, int)
+    bits = max(1, int(np.ceil(np.log2(steps + 1))))
+    keys = [int(format(i, f"0{bits}b")[::-1], 2) for i in range(1, steps + 1)]
+    return np.arange(1, steps + 1)[np.argsort(keys, kind="stable")]
+
+
+def worst_targets(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Each ``worst`` run's direction c (runs, n) and target step T (runs,): the (direction, step) pairs, then random."""
+    n = loop.A.shape[0]
+    dirs = worst_directions(loop)
+    order = _spread(loop.steps)
+    pairs = len(dirs) * len(order)
+    C, T = np.empty((runs, n)), np.empty(runs, int)
+    k = min(runs, pairs)
+    idx = np.arange(k)
+    C[:k] = dirs[idx % len(dirs)] if len(dirs) else 0.0
+    T[:k] = order[idx // max(1, len(dirs))] if len(order) else 0
+    C[k:] = rng.normal(size=(runs - k, n))
+    T[k:] = rng.integers(0, loop.steps + 1, size=runs - k)
+    return C, T
 
 
 class _Report:
@@ -373,5 +448,5 @@ def _label_words(loop: ClosedLoop, phase: str, t: int, labels: np.ndarray) -> st
     return f"regions {_names(loop, (labels & held) ^ want)} differ from the nominal's labels {_names(loop, want)} at both samples"
 
 
-__all__ = ["BOUND_TOLERANCE", "MODES", "PIECE_POINTS", "ClosedLoop", "Simulation", "Violation", "closed_loop", "draw",
-           "nominal_sequence", "replay", "simulate"]
+__all__ = ["BOUND_TOLERANCE", "ClosedLoop", "MODES", "PIECE_POINTS", "Simulation", "Violation", "closed_loop", "draw",
+           "nominal_sequence", "replay", "simulate", "worst_directions", "worst_targets"]
