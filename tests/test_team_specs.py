@@ -26,6 +26,8 @@ CASES = [
     ("exchange_corners", "corners", 0),
     ("drone_cart", "drone_ground", 0),
     ("swap_corridor", "corridor", 3),
+    ("coverage", "stations", 0),
+    ("fleet_patrol", "stations", 0),
 ]
 
 #: Why each unsat mission is unsat, as the CLI prints it.
@@ -101,23 +103,43 @@ def _own_period(states, loop: int) -> int:
                 and np.allclose(states[loop + p:], states[loop:K + 1 - p]))
 
 
-def test_patrols_on_coprime_periods_are_planned_on_the_refined_word(tmp_path):
-    """Each robot's patrol repeats on its own period, coprime to the other's, so on some step both switch at
-    different points: the X-free mission is judged on the refined word, the one-switch rule (a formula with X)
-    refuses the same plan."""
-    world_file, spec_file = TEAMS / "patrols.json", TEAMS / "coprime_patrols.ltl"
-    out = tmp_path / "plan.json"
-    assert main(["run", str(spec_file), "--world", str(world_file), "--out", str(out), "-q"]) == 0
-    from ltlplan.planner import load_plan
+def test_patrols_on_coprime_periods_are_judged_on_the_refined_word():
+    """Each robot's patrol on its own period, coprime to the other's, side by side on their lcm: on some step both
+    switch at different points, so the X-free mission is judged on the refined word, and the one-switch rule (a
+    formula with X) refuses the same plan."""
+    from ltlplan import plan as plan_one
+    from ltlplan.planner.team_priorities import combine
     from ltlplan.verify import verify_team_plan
 
-    plan, world = load_plan(out), load_world(world_file)
-    periods = [_own_period(plan.robots[n].states, plan.loop) for n in ("alice", "bob")]
-    assert math.gcd(*periods) == 1 and min(periods) > 1 and plan.horizon - plan.loop == math.lcm(*periods)
-    spec = spec_file.read_text().strip()
-    assert verify_team_plan(plan, world, spec).ok
-    v = verify_team_plan(plan, world, f"({spec}) & X true")
+    world = load_world(TEAMS / "patrols.json")
+    spec = (TEAMS / "coprime_patrols.ltl").read_text().strip()
+    own = {"alice": plan_one(world.view("alice"), "G F a & G F b", timeout=60),
+           "bob": plan_one(world.view("bob"), "G F c & G F d", timeout=60)}
+    assert all(p.found for p in own.values())
+    periods = [p.horizon - p.loop for p in own.values()]
+    if math.gcd(*periods) != 1:
+        pytest.skip(f"the robots' own periods {periods} are not coprime: the case this test is about did not arise")
+    team, why = combine(own, world, spec=spec, semantics="ltl", free_end=False)
+    assert team is not None, why
+    assert team.horizon - team.loop == math.lcm(*periods)
+    assert [_own_period(team.robots[n].states, team.loop) for n in ("alice", "bob")] == periods
+    assert verify_team_plan(team, world, spec).ok
+    v = verify_team_plan(team, world, f"({spec}) & X true")
     assert not v.ok and "the team's labels: the labels switch more than once" in v.violation
+
+
+def test_loops_of_coprime_periods_are_planned_on_one_period_not_their_lcm(tmp_path):
+    """The planner re-times the shorter loops to the longest period (planner/team_periods.py): the team's loop
+    is one period long, each robot's run repeats on it, and the plan verifies from its file."""
+    from ltlplan.planner import load_plan
+
+    world_file, spec_file = TEAMS / "stations.json", TEAMS / "fleet_patrol.ltl"
+    out = tmp_path / "plan.json"
+    assert main(["run", str(spec_file), "--world", str(world_file), "--out", str(out), "-q", "--timeout", "60"]) == 0
+    plan = load_plan(out)
+    periods = {n: _own_period(p.states, plan.loop) for n, p in plan.robots.items()}
+    assert set(periods.values()) == {plan.horizon - plan.loop}  # every robot repeats on the team's one period
+    assert main(["verify", str(out), "--world", str(world_file), "--spec", str(spec_file)]) == 0
 
 
 def test_a_batch_over_a_team_world_records_the_teams_answers_and_resumes(tmp_path, capsys):

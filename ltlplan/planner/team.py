@@ -60,6 +60,7 @@ from ltlplan.plans import PlanStats
 from ltlplan.planner.team_joint import Tally, plan_joint, setup
 from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
+from ltlplan.planner.team_periods import aligned
 from ltlplan.planner.team_priorities import JOINT_ROBOTS, MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
@@ -77,6 +78,8 @@ REPAIR_SHARE = 0.6
 REPAIR_SHARE_LARGE = 0.85
 #: The share of the time left the separation proof may take before the repair (:func:`_plan_parts`).
 PROOF_SHARE = 0.2
+#: The share of the time left that re-timing the robots' loops to one period may take (:mod:`team_periods`).
+ALIGN_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
 #: The stats counters a team run sums over its robots' runs.
@@ -195,6 +198,8 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                        f"(stopped in {result.stats.stopped_in or 'a proof of the stronger mission'})")
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
+    if semantics == "ltl" and not free_end:  # lassos of different periods: one period, not their lcm
+        plans = aligned(plans, world, formula, samples_only=samples_only, deadline=budget.share(ALIGN_SHARE))
     joint_after = not strengthened
     if joint_after and semantics == "ltl" and not free_end:
         # the separation proof costs a fraction of a second and declines large worlds and teams at once; the
@@ -211,11 +216,16 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                                                    REPAIR_SHARE_LARGE) if joint_after else budget.deadline, tally=tally,
         explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)))
     if team is not None and strengthened:
-        verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
-                                   samples_only=samples_only)
-        if not verdict.ok:
-            failures.append(f"the plan of the stronger mission fails the mission posed: {verdict.violation}")
+        try:
+            verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
+                                       samples_only=samples_only, deadline=budget.deadline)
+        except TimeLimitReached:
+            failures.append(f"{TIME_LIMIT} verifying the plan of the stronger mission against the mission posed")
             team = None
+        else:
+            if not verdict.ok:
+                failures.append(f"the plan of the stronger mission fails the mission posed: {verdict.violation}")
+                team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
         joint = _joint(world, formula, budget, options, started=started)

@@ -292,7 +292,8 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
                 tally.blocked += 1
                 continue
         plan = team_plan(world, robots, cand, {**pinned, **own}, spec=spec, semantics=semantics)
-        verdict = verify_team_plan(plan, world, formula, semantics=semantics, samples_only=samples_only)
+        verdict = verify_team_plan(plan, world, formula, semantics=semantics, samples_only=samples_only,
+                                   deadline=deadline)
         if verdict.ok:
             return plan
         tally.failures.append(verdict.violation)

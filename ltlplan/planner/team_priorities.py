@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ltlplan.errors import TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN
 from ltlplan.planner.team_joint import Tally
 from ltlplan.planner.team_repair import repair
@@ -180,8 +181,12 @@ def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula
         if close is not None:  # the verifier would reject it too: its samples and pieces are the paths
             failures.append(close)
             continue
-        verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
-                                   samples_only=samples_only)
+        try:
+            verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
+                                       samples_only=samples_only, deadline=deadline)
+        except TimeLimitReached:
+            failures.append(f"{TIME_LIMIT} verifying robot {name!r} started {delay} steps late")
+            return None, None
         if verdict.ok:
             return team, trial
         failures.append(verdict.violation)

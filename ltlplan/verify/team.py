@@ -47,11 +47,14 @@ not told apart and no letter is inserted between them.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Mapping, Sequence
 from itertools import combinations
 
 import numpy as np
 
+from ltlplan.errors import TimeLimitReached
+from ltlplan.options import StoppedIn
 from ltlplan.plans import SAT, Plan, TeamPlan
 from ltlplan.plans.inputs import as_world
 from ltlplan.spec import atoms, holds_finite, holds_lasso, parse
@@ -111,11 +114,14 @@ def verify_team_plan(
     semantics: str = "ltl",
     samples_only: bool = False,
     tol: float = TOLERANCE,
+    deadline: float | None = None,
 ) -> Verdict:
     """Check a team ``plan`` against a team ``world`` and ``formula`` under the caller's question (module docstring).
 
     The question's keywords and defaults are :func:`~ltlplan.verify.verifier.verify_plan`'s; ``samples_only`` also
-    checks the separation at the samples only.  A one-robot world is a team of one named ``"robot"``.
+    checks the separation at the samples only.  A one-robot world is a team of one named ``"robot"``.  Past
+    ``deadline`` (:func:`time.perf_counter`) the check stops with :class:`~ltlplan.errors.TimeLimitReached`
+    (stage ``"verification"``): no verdict, never an acceptance.
     Raises :class:`~ltlplan.errors.WorldError` (``robots.NAME.x0``) for a robot that cannot start where the world
     puts it; ValueError for an unknown ``semantics``.
     """
@@ -131,18 +137,19 @@ def verify_team_plan(
     for name in world.robots:
         check_start(world.view(name), path=f"robots.{name}.x0" if world.is_team else "robot.x0")
     violation, word = _first_violation(plan, world, formula, free_end=free_end, semantics=semantics,
-                                       samples_only=samples_only, tol=tol)
+                                       samples_only=samples_only, tol=tol, deadline=deadline)
     return Verdict(violation is None, violation, word,
                    checked=describe_question(semantics=semantics, free_end=free_end, samples_only=samples_only),
                    notes=claim_notes(plan, semantics=semantics, free_end=free_end) if isinstance(plan, TeamPlan) else ())
 
 
 def _letters_between(checks: Mapping, K: int, eps: float, letter: Callable, between: list, *,
-                     refine: bool) -> str | None:
+                     refine: bool, deadline: float | None = None) -> str | None:
     """Item 3: with ``refine`` the team's letters inside each step into ``between``; else the merged switch points'
     problem (at most one switch a step), in words, or None."""
     names = list(checks)
     for t in range(K):
+        _check_time(deadline)
         if refine:
             switches = [(min(e[0] for e in checks[name].events[t]), name, checks[name].ctrl[t])
                         for name in names if checks[name].events[t]]
@@ -157,8 +164,14 @@ def _letters_between(checks: Mapping, K: int, eps: float, letter: Callable, betw
     return None
 
 
+def _check_time(deadline: float | None) -> None:
+    """TimeLimitReached (stage verification) once ``deadline`` has passed."""
+    if deadline is not None and time.perf_counter() > deadline:
+        raise TimeLimitReached("the time limit", stage=StoppedIn.VERIFICATION)
+
+
 def _first_violation(plan, world, formula: Formula, *, free_end: bool, semantics: str, samples_only: bool,
-                     tol: float) -> tuple[str | None, tuple[frozenset[str], ...]]:
+                     tol: float, deadline: float | None = None) -> tuple[str | None, tuple[frozenset[str], ...]]:
     """The first violation of the team checks (None if there is none) and the team's word, once known."""
     if isinstance(plan, Plan):
         return "the plan is a one-robot plan, the world a team: a team plan has one part per robot", ()
@@ -176,22 +189,23 @@ def _first_violation(plan, world, formula: Formula, *, free_end: bool, semantics
 
     checks = {}
     for name in names:
+        _check_time(deadline)
         view = world.view(name)
         rc = check_robot(plan.robots[name], view, regions_of(world, name, ap), samples_only=samples_only, tol=tol,
-                         where=f"robot {name!r}: ")
+                         where=f"robot {name!r}: ", deadline=deadline)
         if rc.violation is not None:
             return rc.violation, ()
         checks[name] = rc
     K = plan.horizon
 
-    bad = separation_violation(plan, world, checks, samples_only=samples_only)
+    bad = separation_violation(plan, world, checks, samples_only=samples_only, deadline=deadline)
     if bad:
         return bad, ()
     letter = lambda labels: team_letter(world, labels) & ap
     between: list[tuple[frozenset[str], ...]] = []
     if not samples_only:
         bad = _letters_between(checks, K, geometry_tolerance(world), letter, between,
-                               refine=stutter_invariant(formula))
+                               refine=stutter_invariant(formula), deadline=deadline)
         if bad:
             return bad, ()
 
@@ -268,7 +282,8 @@ def refined_run(word: Sequence[frozenset[str]], between: Sequence[Sequence[froze
     return tuple(run), tuple(at)
 
 
-def separation_violation(plan: TeamPlan, world, checks, *, samples_only: bool = False) -> str | None:
+def separation_violation(plan: TeamPlan, world, checks, *, samples_only: bool = False,
+                         deadline: float | None = None) -> str | None:
     """The first step and pair closer than ``world.separation`` along their paths (at the samples with ``samples_only``)."""
     d = world.separation
     if d <= 0:
@@ -277,6 +292,7 @@ def separation_violation(plan: TeamPlan, world, checks, *, samples_only: bool = 
     names = list(world.robots)
     K = plan.horizon
     for t in range(max(K, 1)):
+        _check_time(deadline)
         for i, j in combinations(names, 2):
             if K == 0 or samples_only:
                 ends = [0, 1] if K else [0]
