@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ltlplan import plan
 from ltlplan.continuous.robust import THIN_PREFIX, tighten, tube_of
@@ -114,3 +116,17 @@ def test_the_csv_carries_the_tube_and_the_gain_and_the_picture_shades_the_tube(s
 
     plot_plan(found, _world(), str(tmp_path / "tube.png"), cells=False)
     assert (tmp_path / "tube.png").stat().st_size > 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(0, 1), min_size=2, max_size=2), st.lists(st.lists(st.floats(0, 1), min_size=2, max_size=2),
+                                                                   min_size=1, max_size=30))
+def test_the_pieces_boxes_are_rounded_up_within_the_all_time_bound_to_few_values(bound, rows):
+    from ltlplan.verify.tube import BOX_LEVELS, _coarse
+
+    bound = np.asarray(bound)
+    H = np.minimum(np.asarray(rows), bound)  # the exact boxes lie in the all-time one
+    C = _coarse(H, bound)
+    assert np.all(C >= H) and np.all(C <= np.maximum(bound, H))
+    for axis in range(2):
+        assert len(np.unique(C[:, axis])) <= BOX_LEVELS + 1

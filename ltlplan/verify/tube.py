@@ -24,7 +24,7 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
     """The first path piece whose tube lets a disturbed run's labels leave the rule for pieces, in words; or None.
 
     With ``T_t`` the box of :meth:`Tube.piece_steps` (it holds the error all
-    along piece t) and ``γ_t`` the nominal's piece, a disturbed piece lies in
+    along piece t), rounded up (:func:`_coarse`), and ``γ_t`` the nominal's piece, a disturbed piece lies in
     ``γ_t ⊕ T_t``.  For each region r of ``atoms`` with the nominal's labels
     ``w_t``, ``w_{t+1}`` at the ends (the samples' tubes lie on one side:
     :func:`label_violation`):
@@ -51,7 +51,7 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
     steps = len(X) - 1
     if steps < 1:
         return None
-    H = tube.piece_steps(P, steps)
+    H = _coarse(tube.piece_steps(P, steps), np.asarray(tube.position, float))
     names = [r for r in sorted(atoms) if r in world.regions and not world.regions[r].empty]
     if words is None:
         words = [world.labels_at(p, tol=tol) for p in plan.positions]
@@ -80,6 +80,22 @@ def piece_label_violation(plan, world, tube: Tube, atoms, *, tol: float, labels:
                 return (f"between samples {t} and {t + 1}: the tube around the nominal (half-widths "
                         f"{np.round(h, 9).tolist()}) {why} region '{r}', so a disturbed run's label may differ")
     return None
+
+
+#: The levels per position axis that the pieces' boxes are rounded up to (:func:`_coarse`).
+BOX_LEVELS = 32
+
+
+def _coarse(H: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """Each piece's box half-widths rounded up to one of :data:`BOX_LEVELS` levels of the all-time ``bound``.
+
+    A box that holds the error holds it when it grows, so the rounded boxes keep the guarantee; never past the
+    all-time bound (the one the planner tightened by), and never below the exact box.  The time-varying boxes
+    of a tube that starts from a point then take a few values, and each region is grown and eroded once per value.
+    """
+    safe = np.where(bound > 0, bound, 1.0)
+    up = np.ceil(H / safe * BOX_LEVELS) / BOX_LEVELS * safe
+    return np.maximum(H, np.where(bound > 0, np.minimum(bound, up), H))
 
 
 class _Bands:
