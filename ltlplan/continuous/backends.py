@@ -27,6 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ltlplan.errors import SolverError, TimeLimitReached
+from ltlplan.highs import new_highs
 
 FEASIBLE, INFEASIBLE = "feasible", "infeasible"
 #: Simplex iterations allowed (per row and column) in a solve without fallbacks.
@@ -70,19 +71,6 @@ class Outcome:
         return self.status == FEASIBLE
 
 
-def _new_highs():
-    """A silent HiGHS instance.
-
-    highspy's ``Highs`` wrapper prints a banner on stdout when constructed (and
-    adds Python callbacks we do not use); its pybind core ``_Highs`` has the
-    same solver API and is silent, so it is preferred when present.
-    """
-    core = getattr(getattr(highspy, "_core", None), "_Highs", None)
-    h = core() if core is not None else highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    return h
-
-
 class HighsSession:
     """A HiGHS model of one matrix, re-solved warm-started under changing bounds and costs."""
 
@@ -97,7 +85,7 @@ class HighsSession:
     def _load(self) -> None:
         """A fresh HiGHS instance holding the matrix (bounds and cost are set by each solve)."""
         matrix = self._matrix
-        h = _new_highs()
+        h = new_highs()
         # Small LPs re-solved many times: warm-started simplex without presolve, which also keeps dual rays.
         h.setOptionValue("presolve", self._presolve)
         h.setOptionValue("threads", 1)

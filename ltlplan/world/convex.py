@@ -16,11 +16,13 @@ from __future__ import annotations
 import functools
 from typing import NamedTuple
 
+import highspy
 import numpy as np
-from scipy.optimize import linprog
+import scipy.sparse as sp
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ltlplan.errors import DegenerateError
+from ltlplan.highs import new_highs
 
 
 #: Relative rounding noise of a row evaluation a·x - b, absorbed by the segment test.
@@ -198,17 +200,32 @@ def chebyshev_center(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float] |
     LP: maximise r subject to ``a_i·c + r <= b_i`` (``|a_i| = 1``).
     """
     w = A.shape[1]
-    res = linprog(
-        c=np.r_[np.zeros(w), -1.0],
-        A_ub=np.hstack([A, np.ones((len(A), 1))]),
-        b_ub=b,
-        bounds=[(None, None)] * w + [(None, None)],
-        method="highs",
-    )
-    if res.status != 0:
+    x = _small_lp(np.r_[np.zeros(w), -1.0], np.hstack([A, np.ones((len(A), 1))]), np.asarray(b, float))
+    if x is None:
         return None
-    c, r = res.x[:w], res.x[w]
+    c, r = x[:w], x[w]
     return (c, float(r)) if r >= 0 else None
+
+
+def _small_lp(cost: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``argmin cost·x`` subject to ``A x <= b``, x free, by HiGHS (None unless optimal).
+
+    HiGHS's own core instance (silent, no presolve): the geometry asks many LPs of a few rows, where scipy's
+    ``linprog`` wrapper costs several times the solve.
+    """
+    h = new_highs()
+    h.setOptionValue("presolve", "off")
+    h.setOptionValue("threads", 1)
+    M = sp.csc_matrix(A)
+    inf = highspy.kHighsInf
+    nrow, ncol = A.shape
+    h.passModel(ncol, nrow, int(M.nnz), int(highspy.MatrixFormat.kColwise), int(highspy.ObjSense.kMinimize), 0.0,
+                np.asarray(cost, float), np.full(ncol, -inf), np.full(ncol, inf), np.full(nrow, -inf), b,
+                M.indptr.astype(np.int32), M.indices.astype(np.int32), M.data.astype(float), np.zeros(ncol, np.int32))
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None
+    return np.array(h.getSolution().col_value, float)
 
 
 def from_halfspaces(A: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
