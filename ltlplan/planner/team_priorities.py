@@ -177,7 +177,7 @@ def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula
         if team is None:
             failures.append(why)
             continue
-        close = too_close_at_samples(team, world, name) or too_close_on_paths(team, world, name)
+        close = too_close_at_samples(team, world, name) or too_close_on_paths(team, world, name, deadline=deadline)
         if close is not None:  # the verifier would reject it too: its samples and pieces are the paths
             failures.append(close)
             continue
@@ -214,12 +214,13 @@ def too_close_at_samples(team: TeamPlan, world, name: str) -> str | None:
     return None
 
 
-def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
+def too_close_on_paths(team: TeamPlan, world, name: str, *, deadline: float = math.inf) -> str | None:
     """Why robot ``name`` is clearly too close to another robot between two samples of ``team`` (None if not).
 
     The exact closest approach of each of its pieces to the other robot's piece on the same step
     (:func:`~ltlplan.verify.team.closest_approach`), against :data:`SAMPLE_SLACK` times the separation: only
     robot ``name``'s pairs, so a start delay that the verifier would reject for them costs no full verification.
+    Past ``deadline`` it stops and says so (the verifier then never runs on this delay).
     """
     d = world.separation
     if d <= 0:
@@ -229,6 +230,8 @@ def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
         if other == name:
             continue
         for t in range(team.horizon):
+            if time.perf_counter() > deadline:
+                return f"{TIME_LIMIT} checking robot {name!r}'s paths against robot {other!r}"
             a = control_points(world.robots[name], X[name], t)
             b = control_points(world.robots[other], X[other], t)
             gap, s = closest_approach(np.asarray(a, float), np.asarray(b, float))
