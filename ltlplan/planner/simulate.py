@@ -16,10 +16,10 @@ The disturbance ``d_t`` is drawn (:data:`MODES`):
   ``d_s`` the box's vertex furthest along ``Eᵀ (A_Kᵀ)^{T−1−s} c`` and e_0 the x0
   box's along ``(A_Kᵀ)^T c``), then the constant vertex that pushes the
   error's limit furthest along c, ``argmax_{d ∈ D} cᵀ(I − A_K)⁻¹E d``.  The
-  directions (:func:`worst_directions`) are the ± position axes, the
+  directions (:func:`worst_directions`) are the ± position axes, ± each
+  input row of K (the input bound), ± each bounded state coordinate and the
   ± normals of the world's faces (obstacles, workspace, regions) in the
-  position coordinates, ± each input row of K (the input bound) and ± each
-  bounded state coordinate; the (direction, step) pairs are taken with the
+  position coordinates; the (direction, step) pairs are taken with the
   steps in a spread order (every prefix covers the steps evenly, for every
   direction), and runs beyond the pairs take random directions and steps.
 
@@ -59,6 +59,7 @@ import numpy as np
 
 from ltlplan.planner.closed_loop import MODES, ClosedLoop, closed_loop, nominal_sequence
 from ltlplan.plans import Plan
+from ltlplan.verify.geometry import convex_parts
 from ltlplan.world.convex import row_products
 from ltlplan.world.world import OUTSIDE
 #: Interior points checked on each path piece of a simulated run.
@@ -204,24 +205,23 @@ def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
 def worst_directions(loop: ClosedLoop) -> np.ndarray:
     """The error directions c (rows, in the state's coordinates) the ``worst`` mode pushes along, without repeats.
 
-    ± each position axis, ± the unit normal of every face of the world's
-    obstacles, workspace and regions (as ``Pᵀ a``), ± each row of K (input
-    i's error term ``K_i e``) and ± each state coordinate with a bound.
+    ± each position axis, ± each row of K (input i's error term ``K_i e``),
+    ± each state coordinate with a bound, then ± the unit normal of every
+    face of the world's obstacles, workspace and regions (as ``Pᵀ a``).
     """
-    from ltlplan.verify.geometry import convex_parts
-
     n, robot = loop.A.shape[0], loop.robot
     P = np.eye(n)[list(loop.position)]
     rows = [P, loop.K]
+    if robot.state_bounds is not None:
+        bounded = np.flatnonzero(np.any(np.isfinite(np.asarray(robot.state_bounds, float)), axis=1))
+        rows.append(np.eye(n)[bounded])
+    # the faces last: a world of many polygons has many, and the few directions above come first in every prefix
     shapes = [loop.world.workspace, *(ob.shape for ob in loop.world.obstacles), *loop.world.regions.values()]
     normals = [np.asarray(A, float) for shape in shapes for A, _, _ in convex_parts(shape)]
     if normals:
         N = np.vstack(normals)
         N = N / np.linalg.norm(N, axis=1, keepdims=True)
         rows.append(N @ P)
-    if robot.state_bounds is not None:
-        bounded = np.flatnonzero(np.any(np.isfinite(np.asarray(robot.state_bounds, float)), axis=1))
-        rows.append(np.eye(n)[bounded])
     out: list[np.ndarray] = []
     seen: set = set()
     for c in np.vstack(rows):
