@@ -9,7 +9,8 @@ import pytest
 
 from ltlplan import plan
 from ltlplan.continuous.robust import tube_of
-from ltlplan.planner.simulate import closed_loop, draw, simulate, worst_directions, worst_targets
+from ltlplan.planner.simulate import closed_loop, draw, simulate
+from ltlplan.planner.worst_case import worst_directions, worst_targets
 from ltlplan.world import World
 
 DIST = {"box": [[-0.005, 0.005]] * 2 + [[-0.02, 0.02]] * 2, "x0_box": [[-0.01, 0.01]] * 2 + [[0, 0]] * 2}

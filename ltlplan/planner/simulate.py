@@ -9,19 +9,9 @@ The disturbance ``d_t`` is drawn (:data:`MODES`):
 
 * ``uniform``: uniformly in the box;
 * ``vertex``: a uniformly drawn vertex of the box each step;
-* ``worst``: the worst case along a constraint: run r pushes the error as far
-  as it can go along a direction c at a target step T, the disturbance
-  sequence that attains the tube's bound ``h_T(c)`` exactly (the error
-  ``e_T = A_K^T e_0 + Σ_{s<T} A_K^{T−1−s} E d_s`` is maximal along c for
-  ``d_s`` the box's vertex furthest along ``Eᵀ (A_Kᵀ)^{T−1−s} c`` and e_0 the x0
-  box's along ``(A_Kᵀ)^T c``), then the constant vertex that pushes the
-  error's limit furthest along c, ``argmax_{d ∈ D} cᵀ(I − A_K)⁻¹E d``.  The
-  directions (:func:`worst_directions`) are the ± position axes, ± each
-  input row of K (the input bound), ± each bounded state coordinate and the
-  ± normals of the world's faces (obstacles, workspace, regions) in the
-  position coordinates; the (direction, step) pairs are taken with the
-  steps in a spread order (every prefix covers the steps evenly, for every
-  direction), and runs beyond the pairs take random directions and steps.
+* ``worst``: the worst case along each constraint — per run a direction and
+  a target step, the sequence that attains the tube's bound there exactly
+  (:mod:`ltlplan.planner.worst_case`).
 
 Every run is checked at its samples and at :data:`PIECE_POINTS` points of
 each path piece (the model's chord or arc through the run's own samples):
@@ -58,8 +48,8 @@ from functools import cached_property
 import numpy as np
 
 from ltlplan.planner.closed_loop import MODES, ClosedLoop, closed_loop, nominal_sequence
+from ltlplan.planner.worst_case import worst_draws
 from ltlplan.plans import Plan
-from ltlplan.verify.geometry import convex_parts
 from ltlplan.world.convex import row_products
 from ltlplan.world.world import OUTSIDE
 #: Interior points checked on each path piece of a simulated run.
@@ -165,17 +155,12 @@ def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed:
     return replay(loop, e0, D)
 
 
-def _vertex(lo, hi, y) -> np.ndarray:
-    """The vertex of the box [lo, hi] furthest along y (row by row for an array of directions)."""
-    return np.where(y >= 0, hi, lo)
-
-
 def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """The runs' initial errors e_0 (runs, n) and disturbances d (steps, runs, m) of the loop's mode.
 
     ``uniform`` and ``vertex`` draw every e_0, then each step's disturbances
     of all runs; ``worst`` plays each run's worst case along its direction
-    and target step (:func:`worst_targets`, the module docstring).
+    and target step (:mod:`ltlplan.planner.worst_case`).
     """
     dist, n, m = loop.dist, loop.A.shape[0], len(loop.dist.lo)
     lo, hi, x0_lo, x0_hi = (np.asarray(a, float) for a in (dist.lo, dist.hi, dist.x0_lo, dist.x0_hi))
@@ -185,80 +170,7 @@ def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     if loop.mode == "vertex":
         e0 = np.where(rng.random((runs, n)) < 0.5, x0_lo, x0_hi)
         return e0, np.where(rng.random((loop.steps, runs, m)) < 0.5, lo, hi)
-    C, T = worst_targets(loop, runs, rng)
-    A_K = loop.A + loop.B @ loop.K
-    M = (np.eye(n) - A_K).T
-    # one direction at a time: a batched solve may round a zero component of a ± axis's limit to either sign
-    D = np.empty((loop.steps, runs, m))
-    D[:] = np.array([_vertex(lo, hi, loop.E.T @ np.linalg.solve(M, ci)) for ci in C]).reshape(runs, m)[None]
-    e0 = np.empty((runs, n))
-    Y = C.T.copy()  # column r: (A_Kᵀ)^k c_r
-    for k in range(loop.steps + 1):
-        at = np.flatnonzero(T == k)  # e_0's vertex for the runs whose target is k steps away
-        e0[at] = _vertex(x0_lo, x0_hi, Y[:, at].T)
-        before = np.flatnonzero(T > k)  # d_s with s = T − 1 − k for the runs whose target lies beyond k
-        D[T[before] - 1 - k, before] = _vertex(lo, hi, (loop.E.T @ Y[:, before]).T)
-        Y = A_K.T @ Y
-    return e0, D
-
-
-def worst_directions(loop: ClosedLoop) -> np.ndarray:
-    """The error directions c (rows, in the state's coordinates) the ``worst`` mode pushes along, without repeats.
-
-    ± each position axis, ± each row of K (input i's error term ``K_i e``),
-    ± each state coordinate with a bound, then ± the unit normal of every
-    face of the world's obstacles, workspace and regions (as ``Pᵀ a``).
-    """
-    n, robot = loop.A.shape[0], loop.robot
-    P = np.eye(n)[list(loop.position)]
-    rows = [P, loop.K]
-    if robot.state_bounds is not None:
-        bounded = np.flatnonzero(np.any(np.isfinite(np.asarray(robot.state_bounds, float)), axis=1))
-        rows.append(np.eye(n)[bounded])
-    # the faces last: a world of many polygons has many, and the few directions above come first in every prefix
-    shapes = [loop.world.workspace, *(ob.shape for ob in loop.world.obstacles), *loop.world.regions.values()]
-    normals = [np.asarray(A, float) for shape in shapes for A, _, _ in convex_parts(shape)]
-    if normals:
-        N = np.vstack(normals)
-        N = N / np.linalg.norm(N, axis=1, keepdims=True)
-        rows.append(N @ P)
-    out: list[np.ndarray] = []
-    seen: set = set()
-    for c in np.vstack(rows):
-        scale = np.linalg.norm(c)
-        if not scale > 0:
-            continue
-        for signed in (c, -c):
-            key = tuple(np.round(signed / scale, 9))
-            if key not in seen:
-                seen.add(key)
-                out.append(signed)
-    return np.array(out).reshape(-1, n)
-
-
-def _spread(steps: int) -> np.ndarray:
-    """The steps 1..steps in an order whose every prefix is spread over them (bit-reversed order)."""
-    if steps < 1:
-        return np.zeros(0, int)
-    bits = max(1, int(np.ceil(np.log2(steps + 1))))
-    keys = [int(format(i, f"0{bits}b")[::-1], 2) for i in range(1, steps + 1)]
-    return np.arange(1, steps + 1)[np.argsort(keys, kind="stable")]
-
-
-def worst_targets(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Each ``worst`` run's direction c (runs, n) and target step T (runs,): the (direction, step) pairs, then random."""
-    n = loop.A.shape[0]
-    dirs = worst_directions(loop)
-    order = _spread(loop.steps)
-    pairs = len(dirs) * len(order)
-    C, T = np.empty((runs, n)), np.empty(runs, int)
-    k = min(runs, pairs)
-    idx = np.arange(k)
-    C[:k] = dirs[idx % len(dirs)] if len(dirs) else 0.0
-    T[:k] = order[idx // max(1, len(dirs))] if len(order) else 0
-    C[k:] = rng.normal(size=(runs - k, n))
-    T[k:] = rng.integers(0, loop.steps + 1, size=runs - k)
-    return C, T
+    return worst_draws(loop, runs, rng)
 
 
 class _Report:
@@ -449,4 +361,4 @@ def _label_words(loop: ClosedLoop, phase: str, t: int, labels: np.ndarray) -> st
 
 
 __all__ = ["BOUND_TOLERANCE", "ClosedLoop", "MODES", "PIECE_POINTS", "Simulation", "Violation", "closed_loop", "draw",
-           "nominal_sequence", "replay", "simulate", "worst_directions", "worst_targets"]
+           "nominal_sequence", "replay", "simulate"]

@@ -216,16 +216,11 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                                                    REPAIR_SHARE_LARGE) if joint_after else budget.deadline, tally=tally,
         explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)))
     if team is not None and strengthened:
-        try:
-            verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
-                                       samples_only=samples_only, deadline=budget.deadline)
-        except TimeLimitReached:
-            failures.append(f"{TIME_LIMIT} verifying the plan of the stronger mission against the mission posed")
+        why = _fails_posed(team, world, formula, free_end=free_end, semantics=semantics, samples_only=samples_only,
+                           deadline=budget.deadline)
+        if why is not None:
+            failures.append(why)
             team = None
-        else:
-            if not verdict.ok:
-                failures.append(f"the plan of the stronger mission fails the mission posed: {verdict.violation}")
-                team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
         joint = _joint(world, formula, budget, options, started=started)
@@ -242,6 +237,17 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                    verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
                    team_stage="repair" if repaired else "delays")
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
+
+
+def _fails_posed(team: TeamPlan, world, formula: Formula, *, free_end: bool, semantics: str, samples_only: bool,
+                 deadline: float) -> str | None:
+    """Why the plan of a stronger mission is no plan of the mission posed (``formula``), or None when it is one."""
+    try:
+        verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
+                                   samples_only=samples_only, deadline=deadline)
+    except TimeLimitReached:
+        return f"{TIME_LIMIT} verifying the plan of the stronger mission against the mission posed"
+    return None if verdict.ok else f"the plan of the stronger mission fails the mission posed: {verdict.violation}"
 
 
 def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
