@@ -61,6 +61,35 @@ def forced_steps(robot: Robot) -> int:
     return 2**62  # the position never depends on the inputs: every step is forced
 
 
+def controllability_index(A, B) -> int:
+    """The controllability index μ of ``(A, B)``: the fewest steps T in which ``[B, AB, …, A^{T-1} B]`` reaches its rank.
+
+    By the orthogonal staircase (Van Dooren, 1981): an SVD of the current input
+    matrix splits the remaining coordinates into the ρ_k it reaches at stage k
+    and the rest; the coupling block of the rotated A is the next stage's input
+    matrix.  μ is the number of stages with ρ_k > 0.  Every stage is an
+    orthogonal change of coordinates, so the ranks are backward stable where
+    the Kalman matrix's columns (powers of A) are numerically dependent long
+    before n = 50.  Singular values at most ``sqrt(eps) · max(‖A‖, ‖B‖, 1)``
+    count as zero.  The planar double integrator has μ = 2, a single
+    integrator μ = 1, a system with n states and m inputs μ >= n / m.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    scale = max(np.linalg.norm(A, 2) if A.size else 0.0, np.linalg.norm(B, 2) if B.size else 0.0, 1.0)
+    tol = float(np.sqrt(np.finfo(float).eps)) * scale
+    stages, a, b = 0, A, B
+    while a.shape[0] and b.size:
+        u, s, _ = np.linalg.svd(b)
+        rho = int(np.sum(s > tol))
+        if rho == 0:
+            break
+        stages += 1
+        a = u.T @ a @ u  # the first rho coordinates are reached at this stage
+        b, a = a[rho:, :rho], a[rho:, rho:]
+    return stages
+
+
 def position_selector(robot: Robot) -> np.ndarray:
     """``P`` (w x n): the 0/1 matrix with ``P x`` the workspace position of the state ``x``."""
     P = np.zeros((len(robot.position), robot.n))
@@ -81,13 +110,17 @@ class LpArrays:
     ``lower`` / ``upper``: per-state bounds (``∓inf`` where unbounded);
     ``arc``: the middle Bézier
     control-point maps of the path between samples, ``b = C x_t`` (empty: the
-    chord; see :mod:`ltlplan.world.paths`); ``forced``: :func:`forced_steps`.
+    chord; see :mod:`ltlplan.world.paths`); ``forced``: :func:`forced_steps`;
+    ``index``: :func:`controllability_index` (computed once: its SVDs cost
+    tens of milliseconds at n = 100, and the timing search asks for it with
+    every first guess).
     """
 
     lower: np.ndarray
     upper: np.ndarray
     arc: tuple[np.ndarray, ...]
     forced: int
+    index: int
 
     @classmethod
     def of(cls, robot: Robot) -> "LpArrays":
@@ -98,4 +131,4 @@ class LpArrays:
         else:
             lower, upper = robot.state_bounds[:, 0], robot.state_bounds[:, 1]
         return cls(_readonly(lower), _readonly(upper), tuple(_readonly(C) for C in path_of(robot).middle),
-                   forced_steps(robot))
+                   forced_steps(robot), controllability_index(robot.A, robot.B))

@@ -47,7 +47,7 @@ def race(problem: ContinuousProblem, session: LpSession, visits, ending, *,
     if problem.formulation != "condensed":
         return None
     loop_visit, rest = ending.keywords(visits)["loop_visit"], ending.rest
-    durations = estimate(problem, visits, ending.loop_visit(visits))
+    durations = estimate(problem, visits, ending.loop_visit(visits), rest=rest)
     if sum(durations) + 1 > MAX_TOTAL:  # retime shrinks such a guess first; no race on it
         return None
     cells, loop = expand(visits, durations, loop_visit, rest=rest)

@@ -76,7 +76,7 @@ def _timed(ctx, state, candidate, timed, ending, admissible, max_horizon):
     words = ending.words(ctx, admissible)
     guide = {} if words is None else duration_guide(state.problem, ctx.formula, candidate.witness, timed, ending, words)
     if candidate.momentum:  # the first visits' durations are the moving start's
-        d = list(guide.get("durations") or estimate(state.problem, timed, ending.loop_visit(timed)))
+        d = list(guide.get("durations") or estimate(state.problem, timed, ending.loop_visit(timed), rest=ending.rest))
         d[:len(candidate.momentum)] = candidate.momentum
         guide = {"durations": tuple(d), "fixed": {**guide.get("fixed", {}), **dict(enumerate(candidate.momentum))}}
     limit = {} if max_horizon is None else {"max_total": max_horizon + 1}

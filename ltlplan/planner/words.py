@@ -75,7 +75,7 @@ def duration_guide(problem, formula: Formula, witness, visits, ending, admissibl
     def ok(d) -> bool:
         return admissible(*expand(visits, d, loop_visit, rest=rest))
 
-    est = estimate(problem, visits, lv)
+    est = estimate(problem, visits, lv, rest=rest)
     if ok(est):
         return {}
     runs = [len(tuple(g)) for _, g in itertools.groupby(witness.cells[:-1])]

@@ -67,9 +67,9 @@ during the call only (the session's own deadline is restored).
 
 from ltlplan.planner.timing.convention import (CLOSURE_GROWTH, CONFIRM_EVERY, GROWTH, MAX_TOTAL, SCALE_STEPS,
                                               WIDEN_EVERY, Timing, collapse, ending_visit, estimate, expand,
-                                              loop_offset)
+                                              grown, loop_offset, stop_steps)
 from ltlplan.planner.timing.repair import retime
 from ltlplan.planner.timing.shorten import compress
 
-__all__ = ["Timing", "retime", "compress", "expand", "collapse", "estimate", "loop_offset", "ending_visit",
-           "MAX_TOTAL", "GROWTH", "CLOSURE_GROWTH", "SCALE_STEPS", "WIDEN_EVERY", "CONFIRM_EVERY"]
+__all__ = ["Timing", "retime", "compress", "expand", "collapse", "estimate", "stop_steps", "grown", "loop_offset",
+           "ending_visit", "MAX_TOTAL", "GROWTH", "CLOSURE_GROWTH", "SCALE_STEPS", "WIDEN_EVERY", "CONFIRM_EVERY"]

@@ -5,6 +5,7 @@ See :mod:`ltlplan.planner.timing` for the convention in full.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Sequence
@@ -145,15 +146,45 @@ def _rest_to_rest_steps(problem: ContinuousProblem, limit: int) -> np.ndarray:
     return 2 * half[np.arange(limit + 1) // 2]
 
 
+def grown(d: int, growth: float) -> int:
+    """A blamed visit's next duration: ``max(d + 1, ceil(growth · d))``."""
+    return max(d + 1, math.ceil(growth * d))
+
+
+def stop_steps(problem: ContinuousProblem) -> int:
+    """The first guess of the samples an at-rest ending spends in its last visit.
+
+    The closure ``x_K = x_{K-1}`` asks for an equilibrium; the ``d`` samples
+    of the last visit and the closure step give ``d + 1`` inputs after the
+    arrival, and from a generic arrival state (the robot arrives moving) these
+    reach every direction only when ``d + 1 >= μ``, the controllability index
+    of ``(A, B)`` (:func:`~ltlplan.continuous.dynamics.controllability_index`,
+    kept in ``problem.arrays.index``).
+    The guess is the largest duration at most ``μ - 1`` of the closure
+    growth's own sequence from 1 (1, 2, 3, 5, 8, …: :func:`grown` by :data:`CLOSURE_GROWTH`),
+    so the durations the repairs try from it are the ones they would try
+    from 1, without the rounds below it: the same plan with fewer LPs.  A
+    guess, not a bound (the LP may prepare the stop in the visits before).
+    Single and double integrators (μ = 1, 2) keep 1; the random 100-state
+    system with 2 inputs (μ = 50) starts at 41, eight rounds into that sequence.
+    """
+    mu = problem.arrays.index
+    d = 1
+    while grown(d, CLOSURE_GROWTH) <= mu - 1:
+        d = grown(d, CLOSURE_GROWTH)
+    return d
+
+
 def estimate(problem: ContinuousProblem, visits: Sequence[int], loop_visit: int | None = None, *,
-             max_total: int = MAX_TOTAL) -> tuple[int, ...]:
+             rest: bool = False, max_total: int = MAX_TOTAL) -> tuple[int, ...]:
     """Initial durations without an LP: per visit, the rest-to-rest steps for its entry-to-exit distance.
 
     Entry of visit 0 is ``P x0``; the entry and exit of the other visits are
     the midpoints of the facets shared with the neighbouring visits (the exit
     of the last visit of a lasso is its facet with ``v_j``).  A last visit with
-    nowhere to go gets 1 sample.  Distances are in the infinity norm (each
-    input coordinate is bounded on its own).
+    nowhere to go gets 1 sample, or :func:`stop_steps` when the run ends at
+    rest (``rest``).  Distances are in the infinity norm (each input
+    coordinate is bounded on its own).
     """
     visits = tuple(int(v) for v in visits)
     m = len(visits) - 1
@@ -166,7 +197,7 @@ def estimate(problem: ContinuousProblem, visits: Sequence[int], loop_visit: int 
         elif loop_visit is not None and visits[loop_visit] != v:
             nxt = visits[loop_visit]
         else:
-            out.append(1)
+            out.append(min(stop_steps(problem), max_total) if rest else 1)
             continue
         dist = float(np.max(np.abs(_portal(problem, v, nxt) - entry)))
         steps = int(np.searchsorted(reach, dist))  # the first T with reach[T] >= dist

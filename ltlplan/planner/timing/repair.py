@@ -5,7 +5,6 @@ See :mod:`ltlplan.planner.timing` (":func:`retime`").
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Callable, Mapping, Sequence
 
@@ -18,7 +17,7 @@ from ltlplan.continuous.candidate import cell_ids
 from ltlplan.continuous.session import session_for
 from ltlplan.planner.timing.convention import (CLOSURE_GROWTH, CONFIRM_EVERY, GROWTH, MAX_TOTAL, WIDEN_EVERY,
                                               SessionClock, Timing, ending_visit, estimate, expand,
-                                              loop_offset)
+                                              grown, loop_offset)
 
 def _validate(problem: ContinuousProblem, visits, loop_visit, fixed) -> tuple[tuple[int, ...], int | None, dict[int, int]]:
     visits = cell_ids(problem, visits, who="timing", item="visit", empty="at least one visit is needed")
@@ -112,7 +111,7 @@ def _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
     None when no free visit is left to shrink.
     """
     if durations is None:
-        d = list(estimate(problem, visits, loop_visit, max_total=max_total))
+        d = list(estimate(problem, visits, loop_visit, rest=rest, max_total=max_total))
     else:
         d = [int(x) for x in durations]
         if len(d) != len(visits) or min(d) < 1:
@@ -229,7 +228,7 @@ def retime(
             if not blamed:
                 return None
             for i in blamed:
-                d[i] = max(d[i] + 1, math.ceil(growth * d[i]))
+                d[i] = grown(d[i], growth)
             if _samples(d, loop_visit, rest) > max_total:
                 return None
     return None
