@@ -42,7 +42,8 @@ visit) expand the visits into the candidate
 * :func:`estimate` — initial durations without any LP: per visit the distance
   from its entry point to its exit point (the midpoints of the shared facets),
   and the fewest steps in which the dynamics can move that far from rest and
-  back to rest (from the input-to-position gains ``P A^j B``);
+  back to rest (from the input-to-position gains ``P A^j B``); the stop of an
+  at-rest ending from the controllability index (:func:`stop_steps`);
 * :func:`retime` — repair by measurement: while the candidate's LP is
   infeasible, the visit holding its earliest infeasible sample (the first one
   the robot cannot reach from ``x0``; by warm-started bisection over the
