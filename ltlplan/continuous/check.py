@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ltlplan.continuous.candidate import XCOL
-from ltlplan.continuous.lp import CandidateSolver, System, effort_cost
+from ltlplan.continuous.lp import CandidateSolver, System, search_cost
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.continuous.session import LpSession, session_for
 
@@ -62,8 +62,7 @@ def check(problem: ContinuousProblem, cells, loop: int | None = None, *, session
     """
     solver = CandidateSolver.of(session_for(problem, session), cells, loop)
     system = System(frozenset(range(solver.K + 1)), use_x0=True, closure=solver.loop is not None)
-    cost = effort_cost if problem.objective == "effort" else None
-    out, lp = solver.solve(system, purpose="check", cost=cost)
+    out, lp = solver.solve(system, purpose="check", cost=search_cost(problem))
     if not out.feasible:
         return LpResult(False, lp.cells, lp.loop, None, None, out.seconds)
     values = out.values.copy()

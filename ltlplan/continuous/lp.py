@@ -93,6 +93,11 @@ def effort_cost(lp: CandidateLp) -> np.ndarray:
     return (lp.col_kind == UCOL).astype(float)
 
 
+def search_cost(problem: ContinuousProblem):
+    """The cost :func:`~ltlplan.continuous.check` solves a candidate with: :func:`effort_cost`, or None for feasibility."""
+    return effort_cost if problem.objective == "effort" else None
+
+
 class CandidateSolver:
     """A candidate's LP with warm HiGHS sessions: solves any :class:`System` of it, counting in the session's stats.
 
@@ -172,10 +177,16 @@ class CandidateSolver:
         self._memo[system] = out.feasible
         return out, lp
 
-    def feasible(self, system: System, *, purpose: str) -> bool:
-        """Whether ``system`` is feasible (each distinct system is solved once)."""
+    def feasible(self, system: System, *, purpose: str, cost=None) -> bool:
+        """Whether ``system`` is feasible (each distinct system is solved once).
+
+        ``cost`` (a function of the matrix, as in :meth:`solve`) changes only the
+        solver's path, never the verdict: a feasibility question solved with a
+        cost (the effort's, say) breaks the ties of the dual simplex that a zero
+        cost leaves everywhere.
+        """
         if system not in self._memo:
-            self.solve(system, purpose=purpose)
+            self.solve(system, purpose=purpose, cost=cost)
         return self._memo[system]
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpSession, TimeLimitReached
 from ltlplan.continuous.explain import full_system
-from ltlplan.continuous.lp import CandidateSolver, effort_cost
+from ltlplan.continuous.lp import CandidateSolver, search_cost
 from ltlplan.errors import SolverError
 from ltlplan.planner.timing import MAX_TOTAL, estimate, expand
 
@@ -86,5 +86,5 @@ def _timed_solve(problem: ContinuousProblem, session: LpSession, cells, loop) ->
     and the nonzeros of its matrix."""
     t = time.perf_counter()
     solver = CandidateSolver.of(session, cells, loop)
-    solver.solve(full_system(solver), purpose="formulation", cost=effort_cost if problem.objective == "effort" else None)
+    solver.solve(full_system(solver), purpose="formulation", cost=search_cost(problem))
     return time.perf_counter() - t, int(solver.lp.matrix.nnz)

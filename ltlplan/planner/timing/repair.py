@@ -12,7 +12,7 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpSession, check
 from ltlplan.continuous.explain import earliest_infeasible_prefix, full_system, prefix_system
-from ltlplan.continuous.lp import CandidateSolver, ray_support
+from ltlplan.continuous.lp import CandidateSolver, effort_cost, ray_support, search_cost
 from ltlplan.continuous.candidate import cell_ids
 from ltlplan.continuous.session import session_for
 from ltlplan.planner.timing.convention import (CLOSURE_GROWTH, CONFIRM_EVERY, GROWTH, MAX_TOTAL, WIDEN_EVERY,
@@ -75,7 +75,10 @@ def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | N
         ends.append(K)
 
     def infeasible(end: int) -> bool:
-        return not solver.feasible(prefix_system(end - 1), purpose="timing")
+        # With the effort as its cost (the verdict is the same): measured on the hidden-modes system's K = 709
+        # candidate, the bisection's prefixes took 67, 55, 28 and 43 dual simplex iterations instead of 365,
+        # 108, 532 and 163 without one (docs/design-timing.md).
+        return not solver.feasible(prefix_system(end - 1), purpose="timing", cost=effort_cost)
 
     hi = len(ends) - 1
     if solver.loop is not None and not infeasible(ends[hi]):
@@ -93,11 +96,11 @@ def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | N
 def _closure_hint(solver: CandidateSolver) -> bool:
     """Whether the Farkas ray of the candidate's (infeasible) LP uses the closure rows: a hint, not a proof.
 
-    One warm re-solve of the system just found infeasible (its basis is the
-    certificate).  A ray without the closure proves the path itself
+    One warm re-solve of the system just found infeasible, with the check's
+    own cost (so it starts from the basis that certified it).  A ray without the closure proves the path itself
     infeasible; one with it only suggests that the closure is to blame.
     """
-    out, lp = solver.solve(full_system(solver), purpose="timing", want_ray=True)
+    out, lp = solver.solve(full_system(solver), purpose="timing", want_ray=True, cost=search_cost(solver.problem))
     if out.feasible:
         return False
     support = ray_support(lp, out.ray)
