@@ -120,3 +120,31 @@ def test_starting_at_the_guess_gives_the_timing_of_starting_at_one_with_fewer_lp
     assert guess_lps < one_lps
     again = check(problem, guess.cells, guess.loop)  # a fresh solve, not the search's verdict
     assert again.feasible and np.allclose(again.states[-1], again.states[-2], atol=1e-7)
+
+
+@pytest.fixture(scope="module")
+def maze10():
+    return maze(2, 10)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_prefix_verdict_with_the_effort_as_cost_is_the_one_without_and_the_oracles(maze10, seed):
+    """The timing search's diagnosis solves prefixes with the effort as a tie-breaking cost: same verdicts."""
+    from ltlplan.continuous.explain import prefix_system
+    from ltlplan.continuous.lp import CandidateSolver, effort_cost
+    from tests.support.lp_oracle import feasible as oracle_feasible
+
+    problem, visits = maze10
+    rng = np.random.default_rng(seed)
+    m = len(visits) - 1
+    est = T.estimate(problem, visits, m, rest=True)
+    d = [max(1, int(round(x * rng.uniform(0.4, 1.3)))) for x in est]
+    cells, loop = T.expand(visits, d, m, rest=True)
+    K = len(cells) - 1
+    warm = CandidateSolver(LpSession(problem), cells, loop)  # one model, the prefixes in bisection order
+    ends = sorted({int(e) for e in rng.integers(1, K, size=4)}, reverse=True)
+    for e in ends:
+        with_cost = warm.feasible(prefix_system(e - 1), purpose="timing", cost=effort_cost)
+        cold = CandidateSolver(LpSession(problem), cells, loop).feasible(prefix_system(e - 1), purpose="timing")
+        oracle = oracle_feasible(problem.robot, problem.cells, cells[:e + 1], None, margin=problem.margin).feasible
+        assert with_cost == cold == oracle, (d, e)
