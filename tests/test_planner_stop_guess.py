@@ -148,3 +148,39 @@ def test_a_prefix_verdict_with_the_effort_as_cost_is_the_one_without_and_the_ora
         cold = CandidateSolver(LpSession(problem), cells, loop).feasible(prefix_system(e - 1), purpose="timing")
         oracle = oracle_feasible(problem.robot, problem.cells, cells[:e + 1], None, margin=problem.margin).feasible
         assert with_cost == cold == oracle, (d, e)
+
+
+def test_the_next_ending_of_the_same_visits_starts_from_the_path_repairs():
+    """The lasso after the at-rest ending: the same timing as in a fresh session, without the path repairs again."""
+    problem, visits = maze(2, 20)
+    m = len(visits) - 1
+    session = LpSession(problem)
+    at_rest = T.retime(problem, visits, rest=True, session=session)
+    repaired = session.path_repairs[tuple(visits)]
+    est = T.estimate(problem, visits, m)
+    assert repaired[-1] == 1 and repaired[:-1] == at_rest.durations[:-1] != est[:-1]  # a path visit was grown
+    before = session.stats.calls
+    carried = T.retime(problem, visits, loop_visit=m, session=session)
+    carried_lps = session.stats.calls - before
+    fresh_session = LpSession(problem)
+    fresh = T.retime(problem, visits, loop_visit=m, session=fresh_session)
+    assert carried.durations == fresh.durations and carried_lps < fresh_session.stats.calls
+    again = check(problem, carried.cells, carried.loop)
+    assert again.feasible
+
+
+def test_carried_durations_leave_the_last_visit_the_fixed_ones_and_the_limit_alone():
+    from ltlplan.planner.timing.repair import _carried, _record_path_repair
+
+    assert _carried(None, [3, 4, 5], {}, None, False, 100) == [3, 4, 5]
+    assert _carried((6, 2, 1), [3, 4, 5], {}, None, False, 100) == [6, 4, 5]
+    assert _carried((6, 9, 1), [3, 4, 5], {1: 4}, None, False, 100) == [6, 4, 5]
+    assert _carried((60, 9, 1), [3, 4, 5], {}, None, False, 20) == [3, 4, 5]  # 74 samples > 20: not carried
+
+    class Session:
+        path_repairs: dict = {}
+
+    s = Session()
+    _record_path_repair(s, (7, 8, 9), [5, 2, 30])
+    _record_path_repair(s, (7, 8, 9), [4, 6, 40])
+    assert s.path_repairs[(7, 8, 9)] == (5, 6, 1)

@@ -92,7 +92,10 @@ class LpSession:
       source cell (filled by :mod:`~ltlplan.continuous.generalize`);
     * ``last_candidate``: the solver of the last candidate, so that
       ``explain`` after ``check`` of the same candidate starts from its warm
-      model and known verdicts (set by :mod:`~ltlplan.continuous.lp`).
+      model and known verdicts (set by :mod:`~ltlplan.continuous.lp`);
+    * ``path_repairs``: per visit sequence, the durations its path repairs
+      reached (filled by :func:`~ltlplan.planner.timing.retime`), so that the
+      next ending of the same visits starts from them.
     """
 
     def __init__(self, problem, *, deadline: float | None = None) -> None:
@@ -102,6 +105,7 @@ class LpSession:
         self.row_operators: dict = {}
         self.hop_tables: dict = {}
         self.last_candidate = None
+        self.path_repairs: dict[tuple[int, ...], tuple[int, ...]] = {}
 
     @property
     def deadline(self) -> float | None:

@@ -130,6 +130,30 @@ def _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
     return d
 
 
+def _carried(repaired, d: list[int], fixed, loop_visit, rest, max_total) -> list[int]:
+    """``d`` with the visits before the last at least as long as an earlier ending's path repairs made them.
+
+    A path failure is the infeasibility of a prefix ``0 .. s`` with ``x0`` and
+    without the closure: it involves only the visits up to the one holding
+    ``s``, the same in every ending of the visits, so each ending would make
+    the repairs of the one before again (the hidden-modes system: 709 → 805 →
+    905 samples, a check and 3-5 diagnosis LPs of seconds each per round).
+    The last visit is not carried (its duration is the ending's own: a stop,
+    an orbit).  ``d`` itself when nothing was carried or the carried guess
+    would exceed ``max_total``.
+    """
+    if repaired is None:
+        return d
+    out = [max(x, repaired[i]) if i < len(d) - 1 and i not in fixed else x for i, x in enumerate(d)]
+    return out if _samples(out, loop_visit, rest) <= max_total else d
+
+
+def _record_path_repair(session: LpSession, visits: tuple[int, ...], d: list[int]) -> None:
+    """Keep the durations of the visits before the last after a path repair (elementwise the longest so far)."""
+    before = session.path_repairs.get(visits, (1,) * len(d))
+    session.path_repairs[visits] = tuple(max(a, b) for a, b in zip(before, d[:-1])) + (1,)
+
+
 def _blame(s, d, loop_visit, rest, fixed, failures: dict[int, int]) -> tuple[list[int], float]:
     """The visits to lengthen for a failure at step ``s`` (or ``"closure"``), and by how much.
 
@@ -199,6 +223,8 @@ def retime(
     d = _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
     if d is None:
         return None
+    if durations is None and admissible is None:
+        d = _carried(session.path_repairs.get(visits), d, fixed, loop_visit, rest, max_total)
     failures: dict[int, int] = {}
     closures = 0  # failures in a row blamed on the closure (0: the last failure was not)
     with SessionClock(session, deadline) as clock:
@@ -232,6 +258,8 @@ def retime(
                 return None
             for i in blamed:
                 d[i] = grown(d[i], growth)
+            if s != "closure":
+                _record_path_repair(session, visits, d)
             if _samples(d, loop_visit, rest) > max_total:
                 return None
     return None
