@@ -140,10 +140,11 @@ class PathEncoder:
         sysm = self.system
         while len(self._cells) <= t:
             s = len(self._cells)
-            row = tuple(self._new("c", s, i) for i in range(sysm.size))
+            row = self._row(s)
             self._cells.append(row)
             for v in row:
-                self._cell_step[v] = s
+                if abs(v) != self.top:
+                    self._cell_step[v] = s
             self._exactly_one(list(row))
             if s == 0:
                 allowed = set(sysm.initial)
@@ -160,7 +161,11 @@ class PathEncoder:
             if s > 0:
                 self._add([-more, self._more[s - 1]])
             if self._rng is not None:
-                self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row])
+                self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row if abs(v) != self.top])
+
+    def _row(self, s: int) -> tuple[int, ...]:
+        """The cell literals of step s: a new variable per cell (a subclass may put constants ``±top``)."""
+        return tuple(self._new("c", s, i) for i in range(self.system.size))
 
     def _ensure_bound(self, bound: int) -> int:
         """Build everything bound K needs; return its activation literal."""
@@ -308,7 +313,7 @@ class PathEncoder:
         """Give every cell variable (present and future) a random preferred polarity."""
         self._rng = random.Random(seed)
         for row in self._cells:
-            self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row])
+            self._solver.set_phases([v if self._rng.random() < 0.5 else -v for v in row if abs(v) != self.top])
 
     @property
     def stats(self) -> dict:
@@ -328,7 +333,7 @@ class PathEncoder:
 
     def _decode_cell(self, model: list[int], t: int) -> int:
         for i, v in enumerate(self._cells[t]):
-            if model[v - 1] > 0:
+            if self._value(model, v):
                 return i
         raise AssertionError(f"no cell at step {t} in the model")  # exactly-one forbids this
 

@@ -220,61 +220,69 @@ class TeamEncoder(BmcEncoder):
         if len(lits) != self.system.size:  # a cardinality constraint of a subclass's own
             return super()._exactly_one(lits)
         for block in self._blocks.values():
-            super()._exactly_one([lits[c] for c in block])
+            block_lits = [lits[c] for c in block]
+            if any(abs(v) == self.top for v in block_lits):  # a fixed robot's constants: exactly one is true
+                continue
+            super()._exactly_one(block_lits)
+
+    def _row(self, s: int) -> tuple[int, ...]:
+        """Step s's cell literals; a fixed robot's are the constants ``top`` (its cell) and ``−top`` (the others).
+
+        A fixed robot's cell is known at every sample, so variables, one-hot and moves for it would only be
+        propagated away; as constants every clause naming them is simplified when added
+        (:meth:`~ltlplan.discrete.incremental.PathEncoder._add`).
+        """
+        row = []
+        for name in self.names:
+            off, size = self.offsets[name], self.sizes[name]
+            if name in self.fixed:
+                here = self.fixed[name](s)
+                row += [self.top if c == here else -self.top for c in range(size)]
+            else:
+                row += [self._new("c", s, off + c) for c in range(size)]
+        return tuple(row)
 
     def _ensure_step(self, t: int) -> None:
         while len(self._cells) <= t:
             s = len(self._cells)
             super()._ensure_step(s)
-            for name, cell_at in self.fixed.items():
-                self._add([self._cells[s][self.offsets[name] + cell_at(s)]])
             if s > 0 and self.geometry is not None:
                 self._separation(s - 1)
 
-    def _at(self, i: str, j: str, s: int, pairs):
-        """The cell pairs (a, b) of ``pairs`` (a set, or a dict's items) that robots i and j can be in at sample s."""
-        fa, fb = (self.fixed[n](s) if n in self.fixed else None for n in (i, j))
-        if fa is None and fb is None:
-            return pairs
-        items = pairs if isinstance(pairs, (set, frozenset)) else dict(pairs)
-        keys = [ab for ab in items if (fa is None or ab[0] == fa) and (fb is None or ab[1] == fb)]
-        return frozenset(keys) if isinstance(pairs, (set, frozenset)) else [(ab, items[ab]) for ab in keys]
+    def _by_fixed(self, i: str, j: str, s: int, what: str, pairs) -> list:
+        """The keys (a, b) of ``pairs`` that robots i and j can be in at sample s (all of them when neither is fixed).
 
-    def _sides_at(self, i: str, j: str, s: int):
-        """The items ((a, b), sides) of the geometry's sides of (i, j) that the robots can be in at sample s.
-
-        With a fixed robot the pairs are looked up by its cell (an index built once a pair), not filtered.
+        A fixed robot is in one known cell at s: the keys are looked up by that cell in an index built once per
+        pair and table (``what`` names the table), not filtered.
         """
-        table = self.geometry.sides[(i, j)]
         fa, fb = (self.fixed[n](s) if n in self.fixed else None for n in (i, j))
         if fa is None and fb is None:
-            return table.items()
+            return list(pairs)
         side, cell = (0, fa) if fa is not None else (1, fb)
-        index = self._side_index.get((i, j, side))
+        index = self._side_index.get((i, j, what, side))
         if index is None:
             index = {}
-            for ab in table:
+            for ab in pairs:
                 index.setdefault(ab[side], []).append(ab)
-            self._side_index[(i, j, side)] = index
+            self._side_index[(i, j, what, side)] = index
         keys = index.get(cell, ())
-        if fa is not None and fb is not None:
-            keys = [ab for ab in keys if ab[1] == fb]
-        return [(ab, table[ab]) for ab in keys]
+        return [ab for ab in keys if ab[1] == fb] if fa is not None and fb is not None else list(keys)
 
     def _separation(self, t: int) -> None:
         """The side variables and clauses of step ``t → t+1`` (module docstring)."""
         g = self.geometry
         for i, j in itertools.combinations(self.names, 2):
             near = g.near.get((i, j), frozenset())
-            if self.fixed:  # a fixed robot is in one known cell at each sample
-                near = self._at(i, j, t, near) | self._at(i, j, t + 1, near)
             if not near:
+                continue
+            near_at = {s: self._by_fixed(i, j, s, "near", near) for s in (t, t + 1)}
+            if not (near_at[t] or near_at[t + 1]):
                 continue
             sides = tuple(self._new("side", i, j, t, k) for k in range(g.num_sides))
             self._side_lits[(i, j, t)] = sides
             for a, b in itertools.combinations(sides, 2):
                 self._add([-a, -b])
-            close = [self._near(i, j, s, near) for s in (t, t + 1)]
+            close = [self._near(i, j, s, near_at[s]) for s in (t, t + 1)]
             for k in sides:  # a side only where the robots may be near: elsewhere its rows would bind for nothing
                 self._add([-k] + close)
             prev = self._side_lits.get((i, j, t - 1))
@@ -285,24 +293,67 @@ class TeamEncoder(BmcEncoder):
                     for k, k2 in pairs:
                         self._add([-ca, -cb, -prev[k], -sides[k2]])
             for s in (t, t + 1):
-                for (a, b), possible in self._sides_at(i, j, s):
-                    ca, cb = self.robot_cell_lit(i, s, a), self.robot_cell_lit(j, s, b)
-                    if (a, b) in near:
-                        self._add([-ca, -cb] + list(sides))
-                    if (a, b) in g.apart[(i, j)]:
-                        self._add([-ca, -cb])
-                        continue
-                    for k in set(range(g.num_sides)) - possible:
-                        self._add([-ca, -cb, -sides[k]])
+                row = self._cells[s]
+                oi, oj = self.offsets[i], self.offsets[j]
+                for a, b in near_at[s]:  # a near pair at s needs a side of this step
+                    self._add([-row[oi + a], -row[oj + b]] + list(sides))
+                self._apart(i, j, s)
+                self._excluded_sides(i, j, s, sides)
 
-    def _near(self, i: str, j: str, s: int, near: frozenset[tuple[int, int]]) -> int:
-        """A literal implying that robots i and j are in a near cell pair at sample s (``y_a``: i in a, j near a)."""
+    def _apart(self, i: str, j: str, s: int) -> None:
+        """Robots i and j are not in a cell pair that cannot hold both at sample s (once a sample)."""
+        key = ("apart", i, j, s)
+        if key in self._side_index:
+            return
+        self._side_index[key] = True
+        row, oi, oj = self._cells[s], self.offsets[i], self.offsets[j]
+        for a, b in self._by_fixed(i, j, s, "apart", self.geometry.apart[(i, j)]):
+            self._add([-row[oi + a], -row[oj + b]])
+
+    def _excluded_sides(self, i: str, j: str, s: int, sides: tuple[int, ...]) -> None:
+        """No side of this step that robots i and j in their cells at sample s cannot keep.
+
+        For each cell x of one robot (the fixed one's, if any) and side k, the other robot's cells E where k
+        cannot be kept: ``x ∧ σ_k → ¬y`` for y ∈ E, or, when E is most of its cells, the one clause
+        ``x ∧ σ_k → ⋁_{y ∉ E} y`` — the same constraint, as that robot is in exactly one cell.
+        """
+        g = self.geometry
+        apart = g.apart[(i, j)]
+        table = g.sides[(i, j)]
+        group = 1 if j in self.fixed and i not in self.fixed else 0
+        other = (i, j)[1 - group]
+        row = self._cells[s]
+        off = (self.offsets[i], self.offsets[j])
+        by_cell: dict[int, list[tuple[int, frozenset[int]]]] = {}
+        for ab in self._by_fixed(i, j, s, "sides", table):
+            if ab in apart:  # the pair is excluded outright
+                continue
+            by_cell.setdefault(ab[group], []).append((ab[1 - group], table[ab]))
+        size = self.sizes[other]
+        for x, entries in by_cell.items():
+            lx = row[off[group] + x]
+            for k, side in enumerate(sides):
+                excluded = [y for y, possible in entries if k not in possible]
+                if not excluded:
+                    continue
+                if size - len(excluded) < 2 * len(excluded):
+                    keep = set(range(size)) - set(excluded)
+                    self._add([-lx, -side] + [row[off[1 - group] + y] for y in sorted(keep)])
+                else:
+                    for y in excluded:
+                        self._add([-lx, -row[off[1 - group] + y], -side])
+
+    def _near(self, i: str, j: str, s: int, near_at: Sequence[tuple[int, int]]) -> int:
+        """A literal implying that robots i and j are in a near cell pair at sample s (``y_a``: i in a, j near a).
+
+        ``near_at``: the near cell pairs the robots can be in at s.
+        """
         lit = self._new("near", i, j, s)
         if ("nearlit", i, j, s) in self._pool.obj2id:
             return lit
         self._new("nearlit", i, j, s)
         partners: dict[int, list[int]] = {}
-        for a, b in (self._at(i, j, s, near) if self.fixed else near):
+        for a, b in near_at:
             partners.setdefault(a, []).append(b)
         ys = []
         for a, bs in sorted(partners.items()):
@@ -383,6 +434,8 @@ class TeamEncoder(BmcEncoder):
         return TeamCandidate(cells, self._loop_of(bound, model), sides)
 
     def _decode_robot(self, model: list[int], name: str, t: int) -> int:
+        if name in self.fixed:
+            return self.fixed[name](t)
         row = self._cells[t]
         for c in self._blocks[name]:
             if model[row[c] - 1] > 0:

@@ -61,6 +61,7 @@ from ltlplan.planner.team_joint import Tally, plan_joint, setup
 from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
 from ltlplan.planner.team_priorities import JOINT_ROBOTS, MAX_DELAY, TIME_LIMIT, prioritize
+from ltlplan.planner.team_runs import team_graphs
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms, parse
 from ltlplan.spec.formula import And, Atom, Constant, Formula
@@ -155,15 +156,18 @@ def plan_team(world, spec: str | Formula, *, timeout: float = 60.0, max_delay: i
     return _joint(world, formula, budget, options, started=started)
 
 
-def _joint(world, formula: Formula, budget: Budget, options: dict, *, started: float) -> TeamPlan:
+def _joint(world, formula: Formula, budget: Budget, options: dict, *, started: float,
+           graphs: dict | None = None) -> TeamPlan:
     """The joint search with the time left and ``plan``'s ``options`` (an LTLf mission's end is free).
 
-    Its total time counts from ``started``: the stages before it are part of the answer's cost.
+    Its total time counts from ``started``: the stages before it are part of the answer's cost.  ``graphs``: the
+    robots' cell graphs when the caller has them (:func:`~ltlplan.planner.team_runs.team_graphs`).
     """
     semantics = options.get("semantics", "ltl")
     free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
     rest = {k: v for k, v in options.items() if k not in ("semantics", "free_end")}
-    found = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end, **rest)
+    found = plan_joint(world, formula, timeout=budget.sub_timeout(), semantics=semantics, free_end=free_end,
+                       graphs=graphs, **rest)
     return replace(found, stats=replace(found.stats, time_total_s=time.perf_counter() - started))
 
 
@@ -180,10 +184,11 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
     free_end = bool(options.get("free_end", False)) or semantics == "ltlf"
     samples_only = bool(options.get("samples_only", False))
     text = str(formula)
+    graphs = team_graphs(world)
     plans: dict[str, Plan] = {}
     for name, conjs in parts.items():
         part = own_part(conjs, name, world)
-        result = search.plan(world.view(name), part, timeout=budget.sub_timeout(), **options)
+        result = search.plan(world.view(name), part, timeout=budget.sub_timeout(), graph=graphs[name], **options)
         plans[name] = result
         if result.status == UNSAT and not strengthened:
             reason = f"the part of robot {name!r} alone ({part}) is unsat: {result.stats.unsat_reason or 'proven'}"
@@ -199,7 +204,8 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
     if joint_after and semantics == "ltl" and not free_end:
         # the separation proof costs a fraction of a second and declines large worlds and teams at once; the
         # repair it may spare (robot by robot, bound by bound) is the run's longest stage when no plan exists
-        reason = separation_refutes(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE))
+        reason = separation_refutes(world, formula, samples_only=samples_only, deadline=budget.share(PROOF_SHARE),
+                                    graphs=graphs)
         if reason is not None:
             return _answer(UNSAT, text, 0, plans, started, semantics=semantics, free_end=free_end, world_fp=fp,
                            unsat_reason=reason)
@@ -209,7 +215,7 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
         plans, parts, world, spec=text, semantics=semantics, free_end=free_end, samples_only=samples_only,
         max_delay=max_delay, deadline=budget.share(REPAIR_SHARE if len(world.robots) <= JOINT_ROBOTS else
                                                    REPAIR_SHARE_LARGE) if joint_after else budget.deadline, tally=tally,
-        explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)))
+        explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)), graphs=graphs)
     if team is not None and strengthened:
         verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
                                    samples_only=samples_only)
@@ -218,7 +224,7 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
             team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
-        joint = _joint(world, formula, budget, options, started=started)
+        joint = _joint(world, formula, budget, options, started=started, graphs=graphs)
         if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
@@ -234,17 +240,21 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
 
 
-def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float) -> str | None:
+def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float,
+                       graphs: dict | None = None) -> str | None:
     """Why a split mission has no team plan when each robot's part alone has one — the separation — or None.
 
     Only the separation-aware product can refute it: each part's own run, all of them side by side, is a run of
     the product of the proof graphs.  Cheap before a long search: the proof declines at once a team too large
-    for it (:data:`~ltlplan.planner.team_proof.MAX_STATES`) and gives no claim at ``deadline``.
+    for it (:data:`~ltlplan.planner.team_proof.MAX_STATES`) and gives no claim at ``deadline``.  ``graphs``: the
+    robots' cell graphs when the caller has them.
     """
     if world.separation <= 0 or samples_only or 3 ** len(world.robots) > MAX_STATES:
         return None
     try:
-        robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
+        graphs = graphs or {}
+        robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline, graph=graphs.get(n))
+                  for n in world.robots}
         return UNSAT_SEPARATION if separation_proof(world, robots, formula, samples_only=samples_only,
                                                     deadline=deadline) else None
     except (TimeLimitReached, SizeLimitReached):

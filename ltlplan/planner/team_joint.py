@@ -60,6 +60,7 @@ from ltlplan.planner.team_lp import coupled_lp, steer
 from ltlplan.planner.team_proof import UNSAT_SEPARATION, separation_proof
 from ltlplan.plans import SAT, STAY, UNKNOWN, UNSAT, Dynamics, Plan, PlanStats, TeamPlan
 from ltlplan.planner.start import drift, forced_cells, initial_cells
+from ltlplan.planner.team_runs import sample_labels
 from ltlplan.verify import verify_team_plan
 from ltlplan.spec import atoms
 from ltlplan.spec.formula import Formula
@@ -228,7 +229,7 @@ def team_plan(world, robots: dict[str, RobotSetup], cand: TeamCandidate, traject
     K, parts = cand.bound, {}
     for name, (X, U) in trajectories.items():
         robot = robots[name].robot if name in robots else world.robots[name]
-        labels = tuple(world.labels_at(np.asarray(x)[list(robot.position)]) for x in X)
+        labels = sample_labels(world, robot, X)
         parts[name] = Plan(status=SAT, spec=spec, horizon=K, loop=cand.loop, cells=tuple(cand.cells[name]),
                            labels=labels, states=np.asarray(X), inputs=np.asarray(U), dynamics=Dynamics.of(robot),
                            semantics=semantics, end=STAY)
@@ -302,8 +303,11 @@ def decide(world, robots, enc: TeamEncoder, formula: Formula, K: int, tally: Tal
 
 def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str = "ltl", free_end: bool = False,
                samples_only: bool = False, max_horizon: int | None = None, explain_method: str = DEFAULT_EXPLAIN.value,
-               **_ignored) -> TeamPlan:
-    """Plan a coupled team mission (module docstring): sat (verified), unsat (the team graph's proof) or unknown."""
+               graphs: dict | None = None, **_ignored) -> TeamPlan:
+    """Plan a coupled team mission (module docstring): sat (verified), unsat (the team graph's proof) or unknown.
+
+    ``graphs``: the robots' cell graphs when the caller has them (else each is built).
+    """
     started = time.perf_counter()
     deadline = started + timeout
     spec = str(formula)
@@ -329,7 +333,9 @@ def plan_joint(world, formula: Formula, *, timeout: float = 60.0, semantics: str
     if semantics != "ltl" or free_end:
         return answer(UNKNOWN, 0, stopped_in=StoppedIn.JOINT,
                       messages=("the joint team planner plans infinite runs (semantics ltl, no free end) only",))
-    robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline) for n in world.robots}
+    graphs = graphs or {}
+    robots = {n: setup(world, n, formula, samples_only=samples_only, deadline=deadline, graph=graphs.get(n))
+              for n in world.robots}
     try:
         if graph_proof(world, robots, formula, samples_only=samples_only, deadline=deadline):
             return answer(UNSAT, 0, reason=UNSAT_TEAM_GRAPH)

@@ -17,12 +17,12 @@ import numpy as np
 from ltlplan.options import DEFAULT_EXPLAIN
 from ltlplan.planner.team_joint import Tally
 from ltlplan.planner.team_repair import repair
-from ltlplan.planner.team_runs import continued, continued_index, delayed, hold_input, settled
+from ltlplan.planner.team_runs import continued, continued_index, delayed, hold_input, sample_labels, settled
 from ltlplan.plans import SAT, STAY, Plan, TeamPlan
 from ltlplan.spec.formula import Formula
 from ltlplan.spec.transform import conjunction
 from ltlplan.verify import verify_team_plan
-from ltlplan.verify.team import closest_approach
+from ltlplan.verify.team import apart_by_axis, closest_approach
 from ltlplan.world import World
 from ltlplan.world.paths import control_points
 
@@ -47,7 +47,8 @@ TIME_LIMIT = "the time limit ran out"
 
 def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *, spec: str, semantics: str,
                free_end: bool, samples_only: bool, max_delay: int, deadline: float, tally: Tally,
-               explain_method: str = DEFAULT_EXPLAIN.value) -> tuple[TeamPlan | None, list[str], tuple[str, ...]]:
+               explain_method: str = DEFAULT_EXPLAIN.value,
+               graphs: dict | None = None) -> tuple[TeamPlan | None, list[str], tuple[str, ...]]:
     """The robots' plans kept apart by priorities: a verified team plan, the violations met, the robots repaired.
 
     Robot by robot in the world's order: the fewest start delays that keep it clear of the robots before it
@@ -55,11 +56,12 @@ def prioritize(plans: dict[str, Plan], parts: dict[str, list[Formula]], world, *
     against their fixed runs (infinite runs only: semantics ltl without a free end, every plan a lasso).  When a
     robot cannot be repaired, the pass is run once more with that robot first (its own plan then stands and the
     others yield to it).  Every stage stops at ``deadline``; one robot's repair at a share of the
-    time left (:data:`ROBOT_SHARE`, more for the last robots of a large team).
+    time left (:data:`ROBOT_SHARE`, more for the last robots of a large team).  ``graphs``: the robots' cell
+    graphs when the caller has them (a cache the repairs fill otherwise).
     """
     can_repair = semantics == "ltl" and not free_end and all(p.loop is not None for p in plans.values())
     failures: list[str] = []
-    graphs: dict = {}
+    graphs = {} if graphs is None else dict(graphs)
     order = list(plans)
     for _ in range(2):
         team, repaired, stuck = _pass(order, plans, parts, world, failures, graphs, can_repair=can_repair,
@@ -224,9 +226,11 @@ def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
         if other == name:
             continue
         for t in range(team.horizon):
-            a = control_points(world.robots[name], X[name], t)
-            b = control_points(world.robots[other], X[other], t)
-            gap, s = closest_approach(np.asarray(a, float), np.asarray(b, float))
+            a = np.asarray(control_points(world.robots[name], X[name], t), float)
+            b = np.asarray(control_points(world.robots[other], X[other], t), float)
+            if apart_by_axis(a, b, d):
+                continue
+            gap, s = closest_approach(a, b)
             if gap < SAMPLE_SLACK * d:
                 return (f"separation: robots {other!r} and {name!r} are {gap:.5g} m apart on step {t} "
                         f"(s = {s:.3g}), closer than the separation {d:g} m")
@@ -292,7 +296,7 @@ def combine(plans: dict[str, Plan], world, *, spec: str, semantics: str,
         X, U = continued(p, robot, K)
         if X is None:
             return None, f"robot {name!r}'s run ends at step {p.horizon} in a state it cannot hold, and the team's runs {K} steps"
-        labels = tuple(world.labels_at(x[list(robot.position)]) for x in X)
+        labels = sample_labels(world, robot, X)
         cells = tuple(continued_index(p, t) for t in range(K + 1))
         parts[name] = replace(p, spec=spec, horizon=K, loop=L, states=X, inputs=U,
                               cells=tuple(p.cells[c] for c in cells), labels=labels, end=end,

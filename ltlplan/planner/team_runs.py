@@ -67,6 +67,37 @@ def continued(p: Plan, robot, K: int) -> tuple[np.ndarray | None, np.ndarray | N
     return np.vstack([X, np.tile(X[-1], (extra, 1))]), np.vstack([U, np.tile(u, (extra, 1))])
 
 
+def team_graphs(world) -> dict:
+    """Each robot's cell graph (:func:`~ltlplan.abstraction.graph.abstract` of its :meth:`~ltlplan.world.World.view`).
+
+    Robots whose footprint is a point share one abstraction: a point robot's cells are the free space of the
+    workspace, obstacles and regions, which every view shares (only ``graph.world``, the view it was made from,
+    differs, and it is set per robot).  A robot with a footprint gets its configuration space's own.
+    """
+    from ltlplan.abstraction.graph import abstract
+
+    out, shared = {}, None
+    for name, robot in world.robots.items():
+        view = world.view(name)
+        if not robot.footprint.is_point:
+            out[name] = abstract(view)
+            continue
+        shared = abstract(view) if shared is None else shared
+        out[name] = replace(shared, world=view)
+    return out
+
+
+def sample_labels(world, robot, X) -> tuple[frozenset[str], ...]:
+    """The regions that hold at each sample of the states X: :meth:`~ltlplan.world.World.labels_at` of each row's position.
+
+    One vectorised membership test per region (:meth:`~ltlplan.world.World.labels_of_points`) instead of one call
+    per sample: a team's runs are long and their samples many.
+    """
+    names = list(world.label_shapes)
+    table = world.labels_of_points(np.asarray(X, float)[:, list(robot.position)], names)
+    return tuple(frozenset(n for n, held in zip(names, row) if held) for row in table)
+
+
 def settled(p: Plan) -> Plan:
     """``p`` with a loop that only holds one state cut to its shortest form: loop ``s``, horizon ``s + 1``.
 
@@ -86,4 +117,4 @@ def settled(p: Plan) -> Plan:
                    labels=tuple(p.labels[: s + 2]), file_times=None)
 
 
-__all__ = ["hold_input", "delayed", "continued", "continued_index", "settled"]
+__all__ = ["hold_input", "delayed", "continued", "continued_index", "settled", "sample_labels", "team_graphs"]

@@ -75,6 +75,17 @@ def as_quadratic(ctrl: np.ndarray) -> np.ndarray:
     return np.array([ctrl[0], 0.5 * (ctrl[0] + ctrl[-1]), ctrl[-1]])
 
 
+def apart_by_axis(a: np.ndarray, b: np.ndarray, d: float) -> bool:
+    """Whether two path pieces on the same step are at least ``d`` apart at every s, by their control points' box.
+
+    ``Δ(s)`` lies in the convex hull of the control points' differences ``Δ_k``; when for some coordinate c every
+    ``Δ_k,c ≥ d`` (or every ``Δ_k,c ≤ −d``) the hull lies in that half-space, so ``‖Δ(s)‖₂ ≥ |Δ_c(s)| ≥ d`` for
+    all s.  A cheap exact sufficient test before :func:`closest_approach` (False says nothing).
+    """
+    diff = as_quadratic(a) - as_quadratic(b)
+    return bool(np.any(diff.min(axis=0) >= d) or np.any(diff.max(axis=0) <= -d))
+
+
 def closest_approach(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     """``(min_s ‖γ_a(s) − γ_b(s)‖₂, argmin)`` over s ∈ [0, 1] for two path pieces on the same step, exactly.
 
@@ -284,6 +295,8 @@ def separation_violation(plan: TeamPlan, world, checks, *, samples_only: bool = 
                 dist, s, pi, pj = min((float(np.linalg.norm(p - q)), s, p, q) for p, q, s in pts)
             else:
                 ci, cj = checks[i].ctrl[t], checks[j].ctrl[t]
+                if apart_by_axis(ci, cj, d):  # then the distance is >= d along the whole step
+                    continue
                 dist, s = closest_approach(ci, cj)
                 pi, pj = _point(ci, s), _point(cj, s)
             if dist * dist - d * d < -eps * d:
