@@ -188,13 +188,17 @@ class TeamEncoder(BmcEncoder):
     ``geometry``: the separation's :class:`Geometry` (None: no separation); ``fixed``: robots whose cell at each
     sample is known, ``{name: sample -> cell}`` (unit clauses; the separation clauses of their other cells are
     left out).  Lasso witnesses only: every robot's run is infinite, and one that ends at rest loops on its last
-    cell.
+    cell.  ``deadline`` (a ``time.perf_counter()`` instant): building a step's separation clauses past it raises
+    :class:`~ltlplan.errors.TimeLimitReached` (a large team's steps are long to build; the encoder is then
+    incomplete and must be dropped).
     """
 
     def __init__(self, graphs: Mapping[str, RobotGraph], formula: Formula, *,
                  counts: Mapping[str, Count] | None = None, geometry: Geometry | None = None,
-                 fixed: Mapping[str, Callable[[int], int]] | None = None, **options) -> None:
+                 fixed: Mapping[str, Callable[[int], int]] | None = None, deadline: float | None = None,
+                 **options) -> None:
         self.names = tuple(graphs)
+        self.deadline = deadline
         self.fixed = dict(fixed or {})
         self.counts = dict(counts or {})
         self.derived_atoms = frozenset(self.counts)
@@ -275,6 +279,8 @@ class TeamEncoder(BmcEncoder):
             near = g.near.get((i, j), frozenset())
             if not near:
                 continue
+            if self.deadline is not None and time.perf_counter() > self.deadline:
+                raise TimeLimitReached("the time limit", stage=StoppedIn.SAT)
             near_at = {s: self._by_fixed(i, j, s, "near", near) for s in (t, t + 1)}
             if not (near_at[t] or near_at[t + 1]):
                 continue

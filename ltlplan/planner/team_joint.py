@@ -158,7 +158,7 @@ def encoder(world, robots: dict[str, RobotSetup], formula: Formula, *, deadline:
             time.perf_counter() + CLASH_SHARE * max(0.0, deadline - time.perf_counter()))
         geometry = cell_geometry(list(robots), vertices, world.separation, world.dim, polytopes,
                                  deadline=clash_deadline, stop=deadline)
-    return forced(TeamEncoder(graphs, formula, counts=counts, geometry=geometry), robots)
+    return forced(TeamEncoder(graphs, formula, counts=counts, geometry=geometry, deadline=deadline), robots)
 
 
 def forced(enc: TeamEncoder, robots: dict[str, RobotSetup]) -> TeamEncoder:

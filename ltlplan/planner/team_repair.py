@@ -66,6 +66,8 @@ from ltlplan.world.paths import control_points
 
 #: How many bounds beyond its first bound a repair tries.
 REPAIR_EXTRA = 20
+#: The share of a repair's time that its first round (every free robot's own cells, started late) may take.
+LATE_SHARE = 1 / 3
 #: How far (metres) a sample may lie outside the cell its plan names and still count as in it.
 CELL_TOLERANCE = 1e-6
 
@@ -182,10 +184,13 @@ def repair(world, free: dict[str, Plan], part: Formula, pinned: dict[str, Plan],
     try:
         with _encoder(world, me, part, pinned, deadline=deadline) as enc:
             closed: set[int] = set()
+            began = time.perf_counter()
             for keep in _assumed(world, me, free):
+                # late starts are one candidate a bound: a linear scan, which must leave the route its time
+                until = began + LATE_SHARE * (deadline - began) if LATE in keep.values() else deadline
                 for K in range(lo, lo + REPAIR_EXTRA + 1):
-                    if time.perf_counter() > deadline:
-                        return None
+                    if time.perf_counter() > until:
+                        break
                     allowed = [l for l in range(K) if loop_allowed(pinned, K, l)]
                     if not allowed:
                         continue
@@ -253,7 +258,7 @@ def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadlin
         geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()}, cells, world.separation,
                                  world.dim, polytopes, deadline=clash_deadline, stop=deadline)
     fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
-    return forced(TeamEncoder(lists, part, geometry=geometry, fixed=fixed), me)
+    return forced(TeamEncoder(lists, part, geometry=geometry, fixed=fixed, deadline=deadline), me)
 
 
 __all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA",
