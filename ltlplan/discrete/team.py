@@ -215,7 +215,8 @@ class TeamEncoder(BmcEncoder):
         self._count_lits: dict[tuple[str, int], int] = {}
         self._side_lits: dict[tuple[str, str, int], tuple[int, ...]] = {}
         self._within: dict[tuple, int] = {}
-        self._side_index: dict[tuple[str, str, int], dict[int, list[tuple[int, int]]]] = {}
+        self._side_index: dict[tuple[str, str, str, int], dict[int, list[tuple[int, int]]]] = {}
+        self._apart_done: set[tuple[str, str, int]] = set()
         super().__init__(adjacency, labels, initial, formula, witnesses="lasso", **options)
 
     # -- path: one cell per robot ------------------------------------------------------------------
@@ -308,10 +309,9 @@ class TeamEncoder(BmcEncoder):
 
     def _apart(self, i: str, j: str, s: int) -> None:
         """Robots i and j are not in a cell pair that cannot hold both at sample s (once a sample)."""
-        key = ("apart", i, j, s)
-        if key in self._side_index:
+        if (i, j, s) in self._apart_done:
             return
-        self._side_index[key] = True
+        self._apart_done.add((i, j, s))
         row, oi, oj = self._cells[s], self.offsets[i], self.offsets[j]
         for a, b in self._by_fixed(i, j, s, "apart", self.geometry.apart[(i, j)]):
             self._add([-row[oi + a], -row[oj + b]])
