@@ -37,6 +37,9 @@ ROBOT_SHARE = 0.15
 #: The largest team whose joint search is given time after the repair as a matter of course (a larger one's
 #: rarely ends in time: its repair takes more).
 JOINT_ROBOTS = 4
+#: The share of a robot's repair time its repair alone may take before the tries with a conflict partner (which
+#: share the rest): alone, it is planned at its own bound against every earlier run, the likelier answer.
+ALONE_SHARE = 2 / 3
 #: How many conflict partners a robot that cannot be repaired alone is repaired together with, one at a time.
 PARTNERS = 2
 #: A start delay whose robot comes closer than this fraction of the separation at a sample is not verified.
@@ -134,7 +137,8 @@ def _repaired(world, name: str, chosen: dict[str, Plan], plans: dict[str, Plan],
         team = repair(world, {n: plans[n] for n in free}, conjunction([c for n in free for c in parts[n]]),
                       {n: p for n, p in pinned.items() if n not in free}, check=check, spec=spec,
                       samples_only=samples_only, explain_method=explain_method,
-                      deadline=now + (deadline - now) / (2 if k == 0 and len(tries) > 1 else len(tries) - k), tally=tally, graphs=graphs)
+                      deadline=now + (deadline - now) * (ALONE_SHARE if k == 0 and len(tries) > 1 else 1 / (len(tries) - k)),
+                      tally=tally, graphs=graphs)
         if team is not None:
             return team
     return None

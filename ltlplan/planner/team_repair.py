@@ -66,8 +66,6 @@ from ltlplan.world.paths import control_points
 
 #: How many bounds beyond its first bound a repair tries.
 REPAIR_EXTRA = 20
-#: The share of a repair's time that its first round (every free robot's own cells, started late) may take.
-LATE_SHARE = 1 / 3
 #: How far (metres) a sample may lie outside the cell its plan names and still count as in it.
 CELL_TOLERANCE = 1e-6
 
@@ -184,13 +182,10 @@ def repair(world, free: dict[str, Plan], part: Formula, pinned: dict[str, Plan],
     try:
         with _encoder(world, me, part, pinned, deadline=deadline) as enc:
             closed: set[int] = set()
-            began = time.perf_counter()
             for keep in _assumed(world, me, free):
-                # late starts are one candidate a bound: a linear scan, which must leave the route its time
-                until = began + LATE_SHARE * (deadline - began) if LATE in keep.values() else deadline
                 for K in range(lo, lo + REPAIR_EXTRA + 1):
-                    if time.perf_counter() > until:
-                        break
+                    if time.perf_counter() > deadline:
+                        return None
                     allowed = [l for l in range(K) if loop_allowed(pinned, K, l)]
                     if not allowed:
                         continue
