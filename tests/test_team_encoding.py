@@ -149,3 +149,14 @@ def test_the_axis_test_only_clears_pieces_that_are_apart():
             cleared += 1
             assert closest_approach(a, b)[0] >= 0.8 - 1e-12
     assert cleared > 100
+
+
+def test_the_pieces_product_gives_nothing_past_its_deadline():
+    from ltlplan.planner.team_proof import product
+    from tests.test_team_proof import _pieces, _small_world
+
+    starts = (np.array([0.5, 0.5]), np.array([3.5, 2.5]))
+    world = _small_world(4.0, 3.0, (1.0, 2.5, 1.5), 0.8, starts)
+    pieces = {"alice": _pieces(world, "alice", starts[0]), "bob": _pieces(world, "bob", starts[1])}
+    assert product(world, pieces, deadline=0.0) is None
+    assert product(world, pieces).kept.any()

@@ -277,8 +277,8 @@ def _proof_at(world, robots, formula: Formula, size: float, deadline: float) -> 
                               cache=cache)
         if pieces[n] is None or not pieces[n].initial or time.perf_counter() > deadline:
             return None
-    states = product(world, pieces)
-    if time.perf_counter() > deadline:
+    states = product(world, pieces, deadline=deadline)
+    if states is None or time.perf_counter() > deadline:
         return None
     adjacency, labels, initial = _components(states, [p.initial for p in pieces.values()])
     if not initial:
@@ -305,8 +305,12 @@ class Product:
     dst: np.ndarray
 
 
-def product(world, pieces: dict[str, Pieces]) -> Product:
-    """The :class:`Product` of the robots' pieces (module docstring: the removal and the moves)."""
+def product(world, pieces: dict[str, Pieces], *, deadline: float | None = None) -> Product | None:
+    """The :class:`Product` of the robots' pieces (module docstring: the removal and the moves).
+
+    None once ``deadline`` (a ``time.perf_counter()`` instant) has passed: a large team's moves are one array per
+    set of robots that switch together, 2^N of them.
+    """
     names = list(pieces)
     d = float(world.separation)
     slack = 2 * TOUCH_TOLERANCE * float(world.scale) + geometry_tolerance(world)
@@ -322,7 +326,10 @@ def product(world, pieces: dict[str, Pieces]) -> Product:
     moves = [_moves(sizes, [pieces[n].edges for n in names], (k,), kept) for k in range(len(names))]
     switching = [_switching_edges(pieces[n]) for n in names]
     for together in range(2, len(names) + 1):
-        moves += [_moves(sizes, switching, subset, kept) for subset in itertools.combinations(range(len(names)), together)]
+        for subset in itertools.combinations(range(len(names)), together):
+            if deadline is not None and time.perf_counter() > deadline:
+                return None
+            moves.append(_moves(sizes, switching, subset, kept))
     return Product(sizes, kept, label, tuple(team), np.concatenate([m[0] for m in moves]),
                    np.concatenate([m[1] for m in moves]))
 
