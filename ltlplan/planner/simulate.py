@@ -9,10 +9,9 @@ The disturbance ``d_t`` is drawn (:data:`MODES`):
 
 * ``uniform``: uniformly in the box;
 * ``vertex``: a uniformly drawn vertex of the box each step;
-* ``worst``: a constant vertex that pushes the error's limit furthest along a
-  direction c, ``d = argmax_{d ∈ D} cᵀ(I − A_K)⁻¹E d`` (and e_0 the x0 box's
-  vertex furthest along c), with c the ± position axes in turn, then random
-  directions.
+* ``worst``: the worst case along each constraint — per run a direction and
+  a target step, the sequence that attains the tube's bound there exactly
+  (:mod:`ltlplan.planner.worst_case`).
 
 Every run is checked at its samples and at :data:`PIECE_POINTS` points of
 each path piece (the model's chord or arc through the run's own samples):
@@ -49,6 +48,7 @@ from functools import cached_property
 import numpy as np
 
 from ltlplan.planner.closed_loop import MODES, ClosedLoop, closed_loop, nominal_sequence
+from ltlplan.planner.worst_case import worst_draws
 from ltlplan.plans import Plan
 from ltlplan.world.convex import row_products
 from ltlplan.world.world import OUTSIDE
@@ -144,28 +144,23 @@ def simulate(plan: Plan, world, *, runs: int = 100, mode: str = "uniform", seed:
     """Simulate ``runs`` closed-loop runs of ``plan`` in ``world`` (which has a disturbance); see the module docstring.
 
     ``K`` is the feedback gain: by default the plan's (``extra["robust"]["K"]``)
-    or, for a plan made without the disturbance, the world's.  ``atoms``: the
-    regions whose labels are compared (default: the formula's, or every
-    region of the world).  ``formula`` (a formula or its text; None: every
-    label compared on both sides): the plan's, whose one-polarity atoms are
-    checked on one side only.
+    or, for a plan made without the disturbance, the world's.  ``formula`` (a
+    formula or its text; by default the plan's own spec, ``plan.spec``): its
+    regions' labels are compared, those it reads with one polarity on one
+    side only.  ``atoms`` alone (no ``formula``) compares exactly those
+    regions, on both sides.
     """
     loop = closed_loop(plan, world, mode=mode, K=K, atoms=atoms, formula=formula)
     e0, D = draw(loop, runs, np.random.default_rng(seed))
     return replay(loop, e0, D)
 
 
-def _vertex(lo, hi, y) -> np.ndarray:
-    """The vertex of the box [lo, hi] furthest along y (row by row for an array of directions)."""
-    return np.where(y >= 0, hi, lo)
-
-
 def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """The runs' initial errors e_0 (runs, n) and disturbances d (steps, runs, m) of the loop's mode.
 
     ``uniform`` and ``vertex`` draw every e_0, then each step's disturbances
-    of all runs; ``worst`` draws the random directions after the ± position
-    axes (runs 0 .. 2w-1) and holds each run's vertex for every step.
+    of all runs; ``worst`` plays each run's worst case along its direction
+    and target step (:mod:`ltlplan.planner.worst_case`).
     """
     dist, n, m = loop.dist, loop.A.shape[0], len(loop.dist.lo)
     lo, hi, x0_lo, x0_hi = (np.asarray(a, float) for a in (dist.lo, dist.hi, dist.x0_lo, dist.x0_hi))
@@ -175,15 +170,7 @@ def draw(loop: ClosedLoop, runs: int, rng) -> tuple[np.ndarray, np.ndarray]:
     if loop.mode == "vertex":
         e0 = np.where(rng.random((runs, n)) < 0.5, x0_lo, x0_hi)
         return e0, np.where(rng.random((loop.steps, runs, m)) < 0.5, lo, hi)
-    w = len(loop.position)
-    c = np.zeros((runs, n))
-    axes = min(runs, 2 * w)
-    c[np.arange(axes), np.asarray(loop.position)[np.arange(axes) // 2]] = np.where(np.arange(axes) % 2 == 0, 1.0, -1.0)
-    c[axes:] = rng.normal(size=(runs - axes, n))
-    M = (np.eye(n) - (loop.A + loop.B @ loop.K)).T
-    # one direction at a time: a batched solve may round a zero component of a ± axis's limit to either sign
-    d = np.array([_vertex(lo, hi, loop.E.T @ np.linalg.solve(M, ci)) for ci in c]).reshape(runs, m)
-    return _vertex(x0_lo, x0_hi, c), np.broadcast_to(d, (loop.steps, runs, m))
+    return worst_draws(loop, runs, rng)
 
 
 class _Report:
@@ -373,5 +360,5 @@ def _label_words(loop: ClosedLoop, phase: str, t: int, labels: np.ndarray) -> st
     return f"regions {_names(loop, (labels & held) ^ want)} differ from the nominal's labels {_names(loop, want)} at both samples"
 
 
-__all__ = ["BOUND_TOLERANCE", "MODES", "PIECE_POINTS", "ClosedLoop", "Simulation", "Violation", "closed_loop", "draw",
+__all__ = ["BOUND_TOLERANCE", "ClosedLoop", "MODES", "PIECE_POINTS", "Simulation", "Violation", "closed_loop", "draw",
            "nominal_sequence", "replay", "simulate"]

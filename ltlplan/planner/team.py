@@ -60,6 +60,7 @@ from ltlplan.plans import PlanStats
 from ltlplan.planner.team_joint import Tally, plan_joint, setup
 from ltlplan.planner.team_proof import MAX_STATES, UNSAT_SEPARATION, separation_proof
 from ltlplan.planner.team_assign import strengthen
+from ltlplan.planner.team_periods import aligned
 from ltlplan.planner.team_priorities import JOINT_ROBOTS, MAX_DELAY, TIME_LIMIT, prioritize
 from ltlplan.planner.team_runs import team_graphs
 from ltlplan.verify import verify_team_plan
@@ -78,6 +79,8 @@ REPAIR_SHARE = 0.6
 REPAIR_SHARE_LARGE = 0.85
 #: The share of the time left the separation proof may take before the repair (:func:`_plan_parts`).
 PROOF_SHARE = 0.2
+#: The share of the time left that re-timing the robots' loops to one period may take (:mod:`team_periods`).
+ALIGN_SHARE = 0.2
 #: The share of the time left that a strengthened "some robot" mission may take before the joint search.
 ASSIGNMENT_SHARE = 0.6
 #: The stats counters a team run sums over its robots' runs.
@@ -200,6 +203,8 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                        f"(stopped in {result.stats.stopped_in or 'a proof of the stronger mission'})")
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
+    if semantics == "ltl" and not free_end:  # lassos of different periods: one period, not their lcm
+        plans = aligned(plans, world, formula, samples_only=samples_only, deadline=budget.share(ALIGN_SHARE))
     joint_after = not strengthened
     if joint_after and semantics == "ltl" and not free_end:
         # the separation proof costs a fraction of a second and declines large worlds and teams at once; the
@@ -217,10 +222,10 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                                                    REPAIR_SHARE_LARGE) if joint_after else budget.deadline, tally=tally,
         explain_method=str(options.get("explain_method", DEFAULT_EXPLAIN.value)), graphs=graphs)
     if team is not None and strengthened:
-        verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
-                                   samples_only=samples_only)
-        if not verdict.ok:
-            failures.append(f"the plan of the stronger mission fails the mission posed: {verdict.violation}")
+        why = _fails_posed(team, world, formula, free_end=free_end, semantics=semantics, samples_only=samples_only,
+                           deadline=budget.deadline)
+        if why is not None:
+            failures.append(why)
             team = None
     verify_s = time.perf_counter() - checked
     if team is None and joint_after and any(f.startswith("separation") for f in failures):
@@ -238,6 +243,17 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
                    verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
                    team_stage="repair" if repaired else "delays")
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
+
+
+def _fails_posed(team: TeamPlan, world, formula: Formula, *, free_end: bool, semantics: str, samples_only: bool,
+                 deadline: float) -> str | None:
+    """Why the plan of a stronger mission is no plan of the mission posed (``formula``), or None when it is one."""
+    try:
+        verdict = verify_team_plan(team, world, formula, free_end=free_end, semantics=semantics,
+                                   samples_only=samples_only, deadline=deadline)
+    except TimeLimitReached:
+        return f"{TIME_LIMIT} verifying the plan of the stronger mission against the mission posed"
+    return None if verdict.ok else f"the plan of the stronger mission fails the mission posed: {verdict.violation}"
 
 
 def separation_refutes(world, formula: Formula, *, samples_only: bool, deadline: float,

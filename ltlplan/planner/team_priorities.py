@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ltlplan.errors import TimeLimitReached
 from ltlplan.options import DEFAULT_EXPLAIN
 from ltlplan.planner.team_joint import Tally
 from ltlplan.planner.team_repair import repair
@@ -182,12 +183,16 @@ def delays(chosen: dict[str, Plan], name: str, plan: Plan, world, check: Formula
         if team is None:
             failures.append(why)
             continue
-        close = too_close_at_samples(team, world, name) or too_close_on_paths(team, world, name)
+        close = too_close_at_samples(team, world, name) or too_close_on_paths(team, world, name, deadline=deadline)
         if close is not None:  # the verifier would reject it too: its samples and pieces are the paths
             failures.append(close)
             continue
-        verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
-                                   samples_only=samples_only)
+        try:
+            verdict = verify_team_plan(team, world, check, free_end=free_end, semantics=semantics,
+                                       samples_only=samples_only, deadline=deadline)
+        except TimeLimitReached:
+            failures.append(f"{TIME_LIMIT} verifying robot {name!r} started {delay} steps late")
+            return None, None
         if verdict.ok:
             return team, trial
         failures.append(verdict.violation)
@@ -215,12 +220,13 @@ def too_close_at_samples(team: TeamPlan, world, name: str) -> str | None:
     return None
 
 
-def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
+def too_close_on_paths(team: TeamPlan, world, name: str, *, deadline: float = math.inf) -> str | None:
     """Why robot ``name`` is clearly too close to another robot between two samples of ``team`` (None if not).
 
     The exact closest approach of each of its pieces to the other robot's piece on the same step
     (:func:`~ltlplan.verify.team.closest_approach`), against :data:`SAMPLE_SLACK` times the separation: only
     robot ``name``'s pairs, so a start delay that the verifier would reject for them costs no full verification.
+    Past ``deadline`` it stops and says so (the verifier then never runs on this delay).
     """
     d = world.separation
     if d <= 0:
@@ -230,6 +236,8 @@ def too_close_on_paths(team: TeamPlan, world, name: str) -> str | None:
         if other == name:
             continue
         for t in range(team.horizon):
+            if time.perf_counter() > deadline:
+                return f"{TIME_LIMIT} checking robot {name!r}'s paths against robot {other!r}"
             a = np.asarray(control_points(world.robots[name], X[name], t), float)
             b = np.asarray(control_points(world.robots[other], X[other], t), float)
             if apart_by_axis(a, b, d):
