@@ -253,7 +253,7 @@ def _encoder(world, me: dict, part: Formula, pinned: dict[str, Plan], *, deadlin
         geometry = pair_geometry({n: vertices for n, (_, vertices) in runs.items()}, cells, world.separation,
                                  world.dim, polytopes, deadline=clash_deadline, stop=deadline)
     fixed = {n: functools.partial(node_of, p) for n, p in pinned.items()}
-    return forced(TeamEncoder(lists, part, geometry=geometry, fixed=fixed), me)
+    return forced(TeamEncoder(lists, part, geometry=geometry, fixed=fixed, deadline=deadline), me)
 
 
 __all__ = ["repair", "loop_allowed", "first_bound", "run_graph", "node_of", "pair_geometry", "REPAIR_EXTRA",
