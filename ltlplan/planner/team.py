@@ -233,16 +233,22 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
         if joint.status in (SAT, UNSAT):  # a plan, or the joint proof that none exists
             return joint
     if team is None:
-        where = StoppedIn.SEPARATION if any(f.startswith("separation") for f in failures) else (
-            StoppedIn.TEAM_HORIZON if any("beyond the limit" in f for f in failures) else
-            StoppedIn.VERIFICATION if any(f.startswith(TIME_LIMIT) for f in failures) else StoppedIn.UNPROVEN)
         return _answer(UNKNOWN, text, max(p.horizon for p in plans.values()), plans, started, semantics=semantics,
-                       free_end=free_end, world_fp=fp, stopped_in=where, messages=failures[-MAX_MESSAGES:],
-                       verify_s=verify_s, tally=tally)
+                       free_end=free_end, world_fp=fp, stopped_in=_stopped_in(failures),
+                       messages=failures[-MAX_MESSAGES:], verify_s=verify_s, tally=tally)
     stats = _stats(plans, started, free_end=free_end, verify_s=verify_s, tally=tally,
                    verification_failures=len(failures), verification_messages=tuple(failures[-MAX_MESSAGES:]),
                    team_stage="repair" if repaired else "delays")
     return replace(team, spec=text, stats=stats, world_fingerprint=fp)
+
+
+def _stopped_in(failures: list[str]) -> str:
+    """Where an ``unknown`` of the decomposed planner stopped, read off the violations its stages met."""
+    if any(f.startswith("separation") for f in failures):
+        return StoppedIn.SEPARATION
+    if any("beyond the limit" in f for f in failures):
+        return StoppedIn.TEAM_HORIZON
+    return StoppedIn.VERIFICATION if any(f.startswith(TIME_LIMIT) for f in failures) else StoppedIn.UNPROVEN
 
 
 def _fails_posed(team: TeamPlan, world, formula: Formula, *, free_end: bool, semantics: str, samples_only: bool,
