@@ -371,3 +371,68 @@ def test_transition_rows_equal_the_plain_rows_on_random_box_worlds(seed):
                                                     real_i=real[i], real_j=real[j])
         assert tr.shared == shared
         assert np.array_equal(tr.A, A) and np.array_equal(tr.b, b) and np.array_equal(tr.real, r)
+
+
+# ---------------------------------------------------------------------------- the faces' measures
+
+
+def reference_face_measure(cell, k, tol):
+    """The length or area of one face: its points' largest distance (2D) or their hull in an orthonormal basis (3D)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    V = cell.vertices
+    on = V[np.abs(V @ cell.A[k] - cell.b[k]) <= tol]
+    if len(on) < cell.dim:
+        return 0.0
+    if cell.dim == 2:
+        return float(np.max(np.linalg.norm(on[:, None, :] - on[None, :, :], axis=2)))
+    a = cell.A[k]
+    basis = np.linalg.svd(np.eye(3) - np.outer(a, a))[0][:, :2]
+    try:
+        return float(ConvexHull(on @ basis).volume)
+    except QhullError:
+        return 0.0
+
+
+def _same_faces(cells, tol):
+    got = P.face_measures(cells, tol)
+    assert len(got) == len(cells)
+    for c, faces in zip(cells, got):
+        want = [reference_face_measure(c, k, tol) for k in range(len(c.b))]
+        assert faces.shape == (len(c.b),)
+        assert np.allclose(faces, want, rtol=1e-9, atol=1e-12), (faces, want)
+        assert np.all(faces > 0)  # a cell's rows are facets: each face has length or area
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), min_size=4, max_size=14),
+       st.integers(0, 3))
+def test_face_measures_equal_the_hull_of_each_face_on_random_polytopes(pts, rotate):
+    from ltlplan.abstraction.cells import Cell
+    from ltlplan.errors import DegenerateError
+    from ltlplan.world.convex import from_vertices
+
+    X = np.array(pts, float) / 4
+    if rotate:  # a rotation about a skew axis: no face is axis-parallel
+        t = 0.3 * rotate
+        Rz = np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
+        Rx = np.array([[1, 0, 0], [0, np.cos(2 * t), -np.sin(2 * t)], [0, np.sin(2 * t), np.cos(2 * t)]])
+        X = X @ (Rz @ Rx).T
+    cells = []
+    for dims in ((0, 1, 2), (0, 1)):  # the 3D hull and the 2D hull of the first two coordinates
+        try:
+            A, b, V = from_vertices(X[:, dims], 1e-9)
+        except DegenerateError:
+            continue
+        cells.append([Cell(0, A, b, V, frozenset())])
+    if not cells:
+        reject()
+    for cs in cells:
+        _same_faces(cs, 1e-9)
+
+
+@pytest.mark.parametrize("world", [boxes_3d(30, seed=8, dt=0.5), POLYTOPES], ids=["boxes30", "polytopes"])
+def test_face_measures_equal_the_hull_of_each_face_on_abstracted_worlds(world):
+    graph = abstract(World.from_dict(world))
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    _same_faces(graph.cells, P.ROW_MATCH_TOLERANCE * scale)

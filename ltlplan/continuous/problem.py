@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Iterable, Mapping
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from ltlplan.abstraction.cells import Cell
 from ltlplan.abstraction.graph import CellGraph
@@ -14,6 +14,7 @@ from ltlplan.continuous.contact import contact_rows
 from ltlplan.continuous.dynamics import LpArrays, as_robot
 from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
 from ltlplan.errors import warn
+from ltlplan.world.convex import face_measures as convex_face_measures
 from ltlplan.world.models import Robot
 
 OBJECTIVES = ("effort", "feasibility")
@@ -247,20 +248,9 @@ class ContinuousProblem:
         return tr
 
 
-def _face_measure(cell: Cell, k: int, tol: float) -> float:
-    """The length (2D) or area (3D) of the face of ``cell`` on its row k."""
-    V = cell.vertices
-    on = V[np.abs(V @ cell.A[k] - cell.b[k]) <= tol]
-    if len(on) < cell.dim:
-        return 0.0
-    if cell.dim == 2:
-        return float(np.max(np.linalg.norm(on[:, None, :] - on[None, :, :], axis=2)))
-    a = cell.A[k]
-    basis = np.linalg.svd(np.eye(3) - np.outer(a, a))[0][:, :2]  # two directions spanning the face's plane
-    try:
-        return float(ConvexHull(on @ basis).volume)
-    except QhullError:  # a degenerate (collinear) face has no area
-        return 0.0
+def face_measures(cells, tol: float) -> list[np.ndarray]:
+    """Per cell, per row: the length (2D) or area (3D) of the cell's face on that row (:func:`~ltlplan.world.convex.face_measures`)."""
+    return convex_face_measures([(c.A, c.b, c.vertices) for c in cells], tol)
 
 
 def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, scale: float = 1.0) -> tuple[np.ndarray, ...]:
@@ -279,13 +269,8 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
     """
     tol = ROW_MATCH_TOLERANCE * scale
     shared = _shared(cells, measures, atoms, scale)
-    out = []
-    for i, c in enumerate(cells):
-        real = np.ones(len(c.b), bool)
-        for k in np.flatnonzero(shared[i] > 0):
-            face = _face_measure(c, int(k), tol)
-            real[k] = not (face > 0 and shared[i][k] >= face * (1 - 1e-9))
-        out.append(real)
+    faces = face_measures(cells, tol)
+    out = [~((face > 0) & (have >= face * (1 - 1e-9))) for face, have in zip(faces, shared)]
     # a shared face that the free space's (or a label's) boundary touches at a point is real too
     return contact_rows(cells, out, atoms, tol=tol)
 
@@ -327,12 +312,13 @@ def label_rows(cells, measures: Mapping[tuple[int, int], float], atoms, real, *,
     named = set().union(*labels) if labels else set()
     touched = margin is None or any(margin.keeps(a, inside=side) for a in named for side in (True, False))
     shared = _shared(cells, measures, atoms, scale)
+    faces = face_measures(cells, tol) if touched else [None] * len(cells)
     out = []
-    for i, c in enumerate(cells):
+    for i, face in enumerate(faces):
         mark = np.asarray(real[i], bool) & other[i]
-        for k in np.flatnonzero(np.asarray(real[i], bool) & ~other[i] & (shared[i] > 0)) if touched else ():
-            face = _face_measure(c, int(k), tol)
-            mark[k] = face > 0 and shared[i][k] >= face * (1 - 1e-9)
+        if touched:
+            whole = (shared[i] > 0) & (face > 0) & (shared[i] >= face * (1 - 1e-9))
+            mark |= np.asarray(real[i], bool) & ~other[i] & whole
         out.append(mark)
     return tuple(out)
 
