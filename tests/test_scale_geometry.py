@@ -436,3 +436,60 @@ def test_face_measures_equal_the_hull_of_each_face_on_abstracted_worlds(world):
     graph = abstract(World.from_dict(world))
     scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
     _same_faces(graph.cells, P.ROW_MATCH_TOLERANCE * scale)
+
+
+# ---------------------------------------------------------------------------- the transitions in one batch
+
+
+def _all_pairs_and_codes(graph, seed):
+    """The graph's edges plus pairs that share no hyperplane, and random row codes 0/1/2 (a fixed seed)."""
+    rng = np.random.default_rng(seed)
+    n = len(graph.cells)
+    extra = {(int(min(i, j)), int(max(i, j))) for i, j in rng.integers(0, n, size=(20, 2)) if i != j}
+    pairs = list(graph.edges) + sorted(extra - set(graph.edges))
+    codes = [rng.integers(0, 3, size=len(c.b)).astype(np.int8) for c in graph.cells]
+    return pairs, codes
+
+
+@pytest.mark.parametrize("world", [boxes_3d(30, seed=9, dt=0.5), POLYTOPES, "2d"], ids=["boxes30", "polytopes", "2d"])
+def test_the_transition_table_equals_transition_rows_pair_by_pair(world):
+    w = load_world(sorted(WORLDS.glob("*.json"))[0]) if world == "2d" else World.from_dict(world)
+    graph = abstract(w)
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    pairs, codes = _all_pairs_and_codes(graph, 3)
+    tol = P.ROW_MATCH_TOLERANCE
+    matched = transitions.matched_rows(graph.cells, pairs, tol=tol, scale=scale)
+    table = transitions.transition_table(graph.cells, pairs, tol=tol, scale=scale, real=codes)
+    assert list(table) == pairs
+    assert any(len(m) == 0 for m in matched) and any(len(m) == 1 for m in matched)  # both paths are taken
+    for (i, j), m in zip(pairs, matched):
+        ci, cj = graph.cells[i], graph.cells[j]
+        assert m == transitions.opposite_rows(ci, cj, tol=tol, scale=scale)
+        want = transitions.transition_rows(ci, cj, tol=tol, scale=scale, real_i=codes[i], real_j=codes[j])
+        got = table[(i, j)]
+        assert got.cells == want.cells and got.shared == want.shared
+        assert np.array_equal(got.A, want.A) and np.array_equal(got.b, want.b) and np.array_equal(got.real, want.real)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (0.6, 0.8)]),
+                          st.integers(-2, 2), st.integers(0, 2)), min_size=2, max_size=10),
+       st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (-0.6, -0.8)]),
+                          st.integers(-2, 2), st.integers(0, 2)), min_size=2, max_size=10))
+def test_the_batched_dedupe_of_two_cells_rows_equals_the_loop(rows_i, rows_j):
+    """Rows that repeat (within or across the cells, exactly or within tol) are dropped as the loop drops them."""
+    from ltlplan.abstraction.cells import Cell
+
+    def cell(k, rows):
+        A = np.array([a for a, _, _ in rows], float)
+        b = np.array([v for _, v, _ in rows], float) + np.array([1e-9 * (t % 2) for t in range(len(rows))])
+        return Cell(k, A, b, np.zeros((0, 2)), frozenset()), np.array([r for _, _, r in rows], np.int8)
+
+    (ci, ri), (cj, rj) = cell(0, rows_i), cell(1, rows_j)
+    matched = transitions.opposite_rows(ci, cj, tol=1e-8, scale=1.0)
+    if len(matched) != 1:
+        reject()  # the batch is for one common hyperplane (the others take transition_rows itself)
+    got = transitions.transition_table([ci, cj], [(0, 1)], tol=1e-8, real=[ri, rj])[(0, 1)]
+    want = transitions.transition_rows(ci, cj, tol=1e-8, real_i=ri, real_j=rj)
+    assert got.shared == want.shared
+    assert np.array_equal(got.A, want.A) and np.array_equal(got.b, want.b) and np.array_equal(got.real, want.real)

@@ -12,7 +12,7 @@ from ltlplan.abstraction.cells import Cell
 from ltlplan.abstraction.graph import CellGraph
 from ltlplan.continuous.contact import contact_rows
 from ltlplan.continuous.dynamics import LpArrays, as_robot
-from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
+from ltlplan.continuous.transitions import Transition, matched_rows, transition_table
 from ltlplan.errors import warn
 from ltlplan.world.convex import face_measures as convex_face_measures
 from ltlplan.world.models import Robot
@@ -206,12 +206,9 @@ class ContinuousProblem:
             real = tuple(np.where(lab, LABEL_ROW, r.astype(np.int8)).astype(np.int8) for r, lab in zip(real, marked))
         else:
             real = tuple(r.astype(np.int8) for r in real)
-        transitions = {}
-        for i, j in pairs:
-            i, j = min(i, j), max(i, j)
-            if i != j and (i, j) not in transitions:
-                transitions[(i, j)] = transition_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale,
-                                                      real_i=real[i], real_j=real[j], widen_along=widen_along)
+        moves = list(dict.fromkeys((min(i, j), max(i, j)) for i, j in pairs if i != j))
+        transitions = transition_table(cells, moves, tol=ROW_MATCH_TOLERANCE, scale=scale, real=real,
+                                       widen_along=widen_along)
         for (i, j), tr in transitions.items():
             if tr.shared is None:
                 warn(f"cells {i} and {j} are given as adjacent but share no hyperplane; moves between them are only "
@@ -303,10 +300,9 @@ def label_rows(cells, measures: Mapping[tuple[int, int], float], atoms, real, *,
                 or any(margin.keeps(a, inside=True) for a in mine - theirs))
 
     other = [np.zeros(len(c.b), bool) for c in cells]
-    for (i, j), meas in measures.items():
-        if labels[i] == labels[j] or meas <= 0:
-            continue
-        for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
+    differ = [(i, j) for (i, j), meas in measures.items() if labels[i] != labels[j] and meas > 0]
+    for (i, j), rows in zip(differ, matched_rows(cells, differ, tol=ROW_MATCH_TOLERANCE, scale=scale)):
+        for h, hp in rows:
             other[i][h] |= keeps(labels[i], labels[j])
             other[j][hp] |= keeps(labels[j], labels[i])
     named = set().union(*labels) if labels else set()
@@ -343,10 +339,10 @@ def _shared(cells, measures: Mapping[tuple[int, int], float], atoms, scale: floa
         return c.labels if keep is None else c.labels & keep
 
     shared = [np.zeros(len(c.b)) for c in cells]
-    for (i, j), meas in measures.items():
-        if labels(cells[i]) != labels(cells[j]) or meas <= 0:
-            continue
-        for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
+    alike = [((i, j), meas) for (i, j), meas in measures.items() if labels(cells[i]) == labels(cells[j]) and meas > 0]
+    pairs = [ij for ij, _ in alike]
+    for ((i, j), meas), rows in zip(alike, matched_rows(cells, pairs, tol=ROW_MATCH_TOLERANCE, scale=scale)):
+        for h, hp in rows:
             shared[i][h] += meas
             shared[j][hp] += meas
     return shared

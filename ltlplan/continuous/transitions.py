@@ -179,6 +179,124 @@ def transition_rows(
     return Transition((ci.id, cj.id), A, b, (h, hp), real)
 
 
+def _padded(cells) -> tuple[np.ndarray, np.ndarray]:
+    """Every cell's rows padded to a common count: ``(R, B)`` of shapes (n, rows, w) and (n, rows); padding is NaN."""
+    rmax = max(len(c.b) for c in cells)
+    R = np.full((len(cells), rmax, cells[0].dim), np.nan)
+    B = np.full((len(cells), rmax), np.nan)
+    for k, c in enumerate(cells):
+        R[k, : len(c.b)], B[k, : len(c.b)] = c.A, c.b
+    return R, B
+
+
+#: About how many numbers one chunk of :func:`matched_rows` or :func:`transition_table` holds.
+CHUNK = 1 << 21
+
+
+def matched_rows(cells, pairs, *, tol: float, scale: float) -> list[list[tuple[int, int]]]:
+    """:func:`opposite_rows` of every pair ``(i, j)`` of ``pairs``, in one batch of array operations per chunk.
+
+    The same comparisons as :func:`opposite_rows` (``|b_h + b'_h'| <= tol·scale``,
+    ``max |a_h + a'_h'| <= tol``) on the rows padded with NaN (which match
+    nothing), so the same pairs in the same order.
+    """
+    cells = tuple(cells)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    out: list[list[tuple[int, int]]] = [[] for _ in range(len(pairs))]
+    if not len(pairs):
+        return out
+    R, B = _padded(cells)
+    rmax, w = R.shape[1], R.shape[2]
+    step = max(1, CHUNK // (rmax * rmax * w))
+    for lo in range(0, len(pairs), step):
+        I, J = pairs[lo : lo + step, 0], pairs[lo : lo + step, 1]
+        with np.errstate(invalid="ignore"):
+            close = np.abs(B[I][:, :, None] + B[J][:, None, :]) <= tol * scale
+            p, h, hp = np.nonzero(close)
+            same = np.abs(R[I[p], h] + R[J[p], hp]).max(axis=1, initial=0.0) <= tol
+        for q, a, c in zip((p[same] + lo).tolist(), h[same].tolist(), hp[same].tolist()):
+            out[q].append((a, c))
+    return out
+
+
+def transition_table(cells, pairs, *, tol: float = 1e-8, scale: float = 1.0, real=None,
+                     widen_along: np.ndarray | None = None) -> dict[tuple[int, int], Transition]:
+    """``{(i, j): transition_rows(cells[i], cells[j], ...)}`` for every pair of ``pairs`` (i < j), in that order.
+
+    ``real[i]`` marks cell i's rows that get the margin (None: all).  The pairs
+    with exactly one common hyperplane and no widening (nearly all) are done
+    in batches: their rows (i's but h, then j's but h', padded with NaN) and
+    :func:`_dedupe`'s table of repeats for all of them at once, then its
+    scan over the rows in order (a row is dropped when it repeats an earlier
+    kept row, the first of which takes its code), one column at a time for
+    every pair together.  The others go through :func:`transition_rows`.
+    """
+    cells = tuple(cells)
+    pairs = [(int(i), int(j)) for i, j in pairs]
+    if real is None:
+        real = [np.ones(len(c.b), np.int8) for c in cells]
+    real = [np.asarray(r, np.int8) for r in real]
+    matches = matched_rows(cells, pairs, tol=tol, scale=scale)
+    done: dict[tuple[int, int], Transition] = {}
+    batch = [k for k, m in enumerate(matches) if len(m) == 1] if widen_along is None else []
+    if batch:
+        R, B = _padded(cells)
+        rmax, w = R.shape[1], R.shape[2]
+        C = np.full((len(cells), rmax), -1, np.int8)  # padding's code: never kept
+        for c, r in enumerate(real):
+            C[c, : len(r)] = r
+        step = max(1, CHUNK // (4 * rmax * rmax * w))
+        for lo in range(0, len(batch), step):
+            ks = batch[lo : lo + step]
+            I = np.array([pairs[k][0] for k in ks])
+            J = np.array([pairs[k][1] for k in ks])
+            H = np.array([matches[k][0][0] for k in ks])
+            HP = np.array([matches[k][0][1] for k in ks])
+            for k, (A, b, r) in zip(ks, _batched_rows(R, B, C, I, J, H, HP, tol)):
+                i, j = pairs[k]
+                done[(i, j)] = Transition((cells[i].id, cells[j].id), A, b, matches[k][0], r)
+    table = {}
+    for k, (i, j) in enumerate(pairs):
+        got = done.get((i, j))
+        if got is None:
+            got = transition_rows(cells[i], cells[j], tol=tol, scale=scale, real_i=real[i], real_j=real[j],
+                                  widen_along=widen_along)
+        table[(i, j)] = got
+    return table
+
+
+def _batched_rows(R, B, C, I, J, H, HP, tol: float):
+    """The rows ``(A, b, real)`` of ``Q`` for each pair (I, J) with common hyperplane rows (H, HP): see :func:`transition_table`."""
+    n, rmax = len(I), R.shape[1]
+    A = np.concatenate([R[I], R[J]], axis=1)  # (pairs, 2 rmax, w)
+    b = np.concatenate([B[I], B[J]], axis=1)
+    code = np.concatenate([C[I], C[J]], axis=1).astype(np.int8)
+    rows = np.arange(n)
+    valid = ~np.isnan(b)
+    valid[rows, H] = False
+    valid[rows, rmax + HP] = False
+    with np.errstate(invalid="ignore"):
+        close = np.abs(b[:, :, None] - b[:, None, :]) <= tol * (1 + np.abs(b)[:, None, :])
+        repeat = close & valid[:, :, None] & valid[:, None, :] & earlier(2 * rmax)[None]
+        p, k, q = np.nonzero(repeat)
+        same = np.abs(A[p, k] - A[p, q]).max(axis=1, initial=0.0) <= tol
+    near = np.zeros(repeat.shape, bool)
+    near[p[same], k[same], q[same]] = True
+    keep = valid.copy()
+    for col in np.flatnonzero(near.any(axis=(0, 2))).tolist():  # the columns with repeats, in order
+        cand = near[:, col, :] & keep
+        has = cand.any(axis=1)
+        if not has.any():
+            continue
+        first = np.argmax(cand, axis=1)[has]
+        who = rows[has]
+        keep[who, col] = False
+        code[who, first] = np.maximum(code[who, first], code[who, col])
+    for t in range(n):
+        m = keep[t]
+        yield A[t][m], b[t][m], code[t][m]
+
+
 def _widened(ci: Cell, cj: Cell, h: int, hp: int, A: np.ndarray, b: np.ndarray, direction: np.ndarray,
              tol: float) -> np.ndarray:
     """The rows of ``Q`` to keep (a boolean mask): each row tried in the order below, dropped when it may be.
