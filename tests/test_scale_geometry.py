@@ -493,3 +493,25 @@ def test_the_batched_dedupe_of_two_cells_rows_equals_the_loop(rows_i, rows_j):
     want = transitions.transition_rows(ci, cj, tol=1e-8, real_i=ri, real_j=rj)
     assert got.shared == want.shared
     assert np.array_equal(got.A, want.A) and np.array_equal(got.b, want.b) and np.array_equal(got.real, want.real)
+
+
+@pytest.mark.parametrize("world", [boxes_3d(12, seed=1, dt=0.5), POLYTOPES, "2d"], ids=["boxes12", "polytopes", "2d"])
+@pytest.mark.parametrize("share", [0.5, 0.9])
+def test_contact_rows_skip_only_points_whose_holders_keep_a_margin_already(world, share):
+    """With rows real from the start (random, or as real_rows finds them), the marks equal the plain pass's."""
+    w = load_world(sorted(WORLDS.glob("*.json"))[1]) if world == "2d" else World.from_dict(world)
+    graph = abstract(w)
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    tol = P.ROW_MATCH_TOLERANCE * scale
+    rng = np.random.default_rng(int(share * 10))
+    faces = P.face_measures(graph.cells, tol)
+    shared = P._shared(graph.cells, dict(zip(graph.edges, graph.measures)), None, scale)
+    bases = [[rng.random(len(c.b)) < share for c in graph.cells],
+             [~((f > 0) & (s >= f * (1 - 1e-9))) for f, s in zip(faces, shared)]]
+    marked = []
+    for base in bases:
+        new = contact.contact_rows(graph.cells, base, None, tol=tol)
+        old = reference_contact_rows(graph.cells, base, None, tol=tol)
+        assert all(np.array_equal(x, y) for x, y in zip(new, old))
+        marked.append(any(not np.array_equal(x, y) for x, y in zip(new, base)))
+    assert marked[0]  # the comparison sees marks made where random rows were left not real

@@ -69,7 +69,7 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
     ``atoms`` the labels a formula can see (None: all), ``tol`` the distance
     within which a point counts as on a row.  The vertices are visited in the
     order they first appear; the cells holding each are found by
-    :func:`_holders`.
+    :func:`_holding_pairs`.
     """
     cells = tuple(cells)
     out = [np.array(r, dtype=bool) for r in real]
@@ -84,16 +84,25 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
     points = vertices[np.sort(first)]
     probes = _sphere(PROBES_3D) if dim == 3 else None
     surround: dict = {}  # the cones' coverage depends on their normals only: many vertices share them
-    for holders, on in _holders(cells, points, tol):
-        if len(holders):
-            _mark(cells, labels, holders, on, probes, out, surround)
+    C, Q, on = _holding_pairs(cells, points, tol)
+    # Marks only add rows, so a point none of whose holders lacks a real row through it (judged before any
+    # mark) never gets one: only the others are visited, in order.
+    R = on.shape[1]
+    real_now = np.zeros((len(cells), R), bool)
+    for i, r in enumerate(out):
+        real_now[i, : len(r)] = r
+    lacking = on.any(axis=1) & ~np.any(on & real_now[C], axis=1)
+    bounds = np.searchsorted(Q, np.arange(len(points) + 1))
+    for q in np.unique(Q[lacking]).tolist():
+        sl = slice(bounds[q], bounds[q + 1])
+        _mark(cells, labels, C[sl], on[sl], probes, out, surround)
     return tuple(out)
 
 
-def _holders(cells, points: np.ndarray, tol: float):
-    """For each point q in order: the cells holding q (no row ``a·q - b > tol``; ascending) and their rows through q.
+def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair of a point q and a cell holding it: ``(cells, points, rows through q)``, by point then cell.
 
-    The rows through q are a (holders, rows) mask (``|a·q - b| <= tol``).
+    The rows through q are a (pairs, rows) mask over the cell's rows padded to a common count.
     Only pairs that can hold are tested: a cell whose rows include the axis
     rows ``±x_k <= β`` lies, grown by tol row by row, in the box those rows
     bound grown by tol, so the points farther away (found with a k-d tree on
@@ -132,10 +141,7 @@ def _holders(cells, points: np.ndarray, tol: float):
     held = ~np.any(slack > tol, axis=1)
     C, Q, on = C[held], Q[held], np.abs(slack[held]) <= tol
     order = np.lexsort((C, Q))
-    C, Q, on = C[order], Q[order], on[order]
-    bounds = np.searchsorted(Q, np.arange(len(points) + 1))
-    for q in range(len(points)):
-        yield C[bounds[q]:bounds[q + 1]], on[bounds[q]:bounds[q + 1]]
+    return C[order], Q[order], on[order]
 
 
 def _near_loose(A: np.ndarray, b: np.ndarray, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -164,6 +170,8 @@ def _mark(cells, labels, holders: np.ndarray, on: np.ndarray, probes, out: list,
     ``on`` marks each holder's rows through q; ``memo`` holds the coverage of the cones already judged.
     """
     active = [np.flatnonzero(row) for row in on]
+    if all(not len(k) or out[i][k].any() for i, k in zip(holders, active)):
+        return  # every holder keeps the margin from q already: nothing to mark, whatever the cones say
     if len({labels[i] for i in holders}) == 1 and _surround(cells, holders, active, probes, memo):
         return  # not a contact point
     for i, k in zip(holders, active):
