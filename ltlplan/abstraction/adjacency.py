@@ -54,6 +54,52 @@ class _Facets:
         self._prepared_facets: dict[tuple[int, int], object] = {}
         self._boxes: dict[tuple[int, int], object] = {}
 
+    def prepare(self, faces: np.ndarray) -> None:
+        """Prepare the 3D facets ``faces`` ((k, 2): cell, row) in one batch, as :meth:`_prepared` and :meth:`_box` would.
+
+        Each facet's points (the cell's vertices within tol of the row's
+        plane) are projected to the coordinate plane where the normal is
+        largest and put in the order of their angle about their mean (numpy's
+        arctan2, a stable sort): the counter-clockwise ring of :func:`_ccw`;
+        its box is its coordinates' least and largest.
+        """
+        faces = np.unique(np.asarray(faces, dtype=np.int64).reshape(-1, 2), axis=0)
+        if not len(faces):
+            return
+        cells, first_face = np.unique(faces[:, 0], return_index=True)
+        last_face = np.append(first_face[1:], len(faces))
+        fid, pts = [], []
+        for c, lo, hi in zip(cells.tolist(), first_face.tolist(), last_face.tolist()):
+            P = self.polys[c]
+            rows = faces[lo:hi, 1]
+            v, k = np.nonzero(np.abs(P.V @ P.A[rows].T - P.b[rows]) <= self.tol)
+            fid.append(lo + k)
+            pts.append(P.V[v])
+        fid, pts = np.concatenate(fid), np.vstack(pts)
+        normals = np.vstack([self.polys[c].A[r] for c, r in faces.tolist()])
+        keep = _KEPT[np.argmax(np.abs(normals), axis=1)][fid]
+        uv = np.take_along_axis(pts, keep, axis=1)
+        count = np.bincount(fid, minlength=len(faces))
+        first = np.concatenate([[0], np.cumsum(count)[:-1]])
+        centre = np.zeros((len(faces), 2))
+        np.add.at(centre, fid, uv)
+        rel = uv - (centre / np.maximum(count, 1)[:, None])[fid]
+        order = np.lexsort((np.arctan2(rel[:, 1], rel[:, 0]), fid))
+        uv = uv[order]
+        ring = list(map(tuple, uv.tolist()))
+        has = count >= 3
+        lo_b = np.minimum.reduceat(uv, first[has], axis=0).tolist() if has.any() else []
+        hi_b = np.maximum.reduceat(uv, first[has], axis=0).tolist() if has.any() else []
+        boxes = iter(zip(lo_b, hi_b))
+        for (c, r), f0, n, ok in zip(faces.tolist(), first.tolist(), count.tolist(), has.tolist()):
+            if ok:
+                self._prepared_facets[(c, r)] = ring[f0 : f0 + n]
+                lo, hi = next(boxes)
+                self._boxes[(c, r)] = (tuple(lo), tuple(hi))
+            else:
+                self._prepared_facets[(c, r)] = []
+                self._boxes[(c, r)] = None
+
     def _points(self, c: int, r: int) -> np.ndarray:
         P = self.polys[c]
         return P.V[active(P.A[r : r + 1], P.b[r : r + 1], P.V, self.tol)[:, 0]]
@@ -245,6 +291,7 @@ def adjacent_pairs(polys: list[Polytope], tol: float) -> list[tuple[int, int, np
         if w == 3:  # the facet pairs that surely do not meet widely enough are not intersected
             hopeful = _maybe_wide(boxes, R, Ic[pk], rk, Jc[pk], sk, tol)
             pk, rk, sk = pk[hopeful], rk[hopeful], sk[hopeful]
+            facets.prepare(np.vstack([np.c_[Ic[pk], rk], np.c_[Jc[pk], sk]]))
         done = -1
         for p, r, s in zip(pk.tolist(), rk.tolist(), sk.tolist()):
             if p == done:
