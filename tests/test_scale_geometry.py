@@ -515,3 +515,26 @@ def test_contact_rows_skip_only_points_whose_holders_keep_a_margin_already(world
         assert all(np.array_equal(x, y) for x, y in zip(new, old))
         marked.append(any(not np.array_equal(x, y) for x, y in zip(new, base)))
     assert marked[0]  # the comparison sees marks made where random rows were left not real
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), min_size=4, max_size=12),
+       st.sampled_from([2, 3]), st.sampled_from([1e-6, 0.05, 0.5]))
+def test_the_grown_box_is_the_box_of_the_grown_polytope(pts, w, grow):
+    """Against scipy's vertices of ``{A p <= b + grow}``: the box holds them all and is no larger than they span."""
+    from scipy.spatial import HalfspaceIntersection
+
+    from ltlplan.abstraction.cells import Cell
+    from ltlplan.errors import DegenerateError
+    from ltlplan.world.convex import from_vertices
+
+    try:
+        A, b, V = from_vertices(np.array(pts, float)[:, :w] / 4, 1e-9)
+    except DegenerateError:
+        reject()
+    got = contact._grown_box(Cell(0, A, b, V, frozenset()), grow)
+    assert got is not None
+    X = HalfspaceIntersection(np.hstack([A, -(b + grow)[:, None]]), V.mean(axis=0)).intersections
+    lo, hi = got
+    assert np.all(X >= lo - 1e-9) and np.all(X <= hi + 1e-9)
+    assert np.allclose(lo, X.min(axis=0), atol=1e-7) and np.allclose(hi, X.max(axis=0), atol=1e-7)

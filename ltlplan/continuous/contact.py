@@ -107,8 +107,9 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
     rows ``±x_k <= β`` lies, grown by tol row by row, in the box those rows
     bound grown by tol, so the points farther away (found with a k-d tree on
     the box's enclosing ball) fail that row and do not hold; a cell without
-    such rows in every direction is tested against every point first
-    (:func:`_near_loose`).
+    such rows in every direction is bounded by the box of its grown polytope's
+    vertices instead (:func:`_grown_box`), and only when that fails tested
+    against every point first (:func:`_near_loose`).
     """
     n, w = len(cells), points.shape[1]
     R = max(len(c.b) for c in cells)
@@ -130,7 +131,18 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
         for c, near in zip(np.flatnonzero(boxed), cKDTree(points).query_ball_point(centre, radius)):
             C.append(np.full(len(near), c))
             Q.append(np.asarray(near, dtype=int))
-    loose = np.flatnonzero(~boxed)
+    grown = {int(c): _grown_box(cells[c], tol) for c in np.flatnonzero(~boxed)}
+    grown = {c: box for c, box in grown.items() if box is not None}
+    if grown:
+        ids = np.array(sorted(grown))
+        glo = np.array([grown[c][0] for c in ids.tolist()])
+        ghi = np.array([grown[c][1] for c in ids.tolist()])
+        scale = 1.0 + float(np.max(np.abs(np.concatenate([glo, ghi]))))
+        radius = np.linalg.norm((ghi - glo) / 2, axis=1) * (1 + 1e-9) + tol + 1e-9 * scale
+        for c, near in zip(ids, cKDTree(points).query_ball_point((glo + ghi) / 2, radius)):
+            C.append(np.full(len(near), c))
+            Q.append(np.asarray(near, dtype=int))
+    loose = np.array([c for c in np.flatnonzero(~boxed).tolist() if c not in grown], dtype=int)
     if len(loose):
         c, q = _near_loose(A[loose], b[loose], points, tol)
         C.append(loose[c])
@@ -142,6 +154,38 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
     C, Q, on = C[held], Q[held], np.abs(slack[held]) <= tol
     order = np.lexsort((C, Q))
     return C[order], Q[order], on[order]
+
+
+def _grown_box(cell, tol: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The bounding box of ``{p : A p <= b + tol}`` (the cell grown by tol row by row), or None if not found.
+
+    A bounded polytope is the hull of its vertices, and each vertex solves w
+    of its rows as equations: every choice of w rows (with an invertible
+    system) is solved, and the solutions within every row (tol plus a
+    rounding margin of 1e-9 of the coordinates, which can only widen the
+    box) are its vertices.  The cell's own vertices, grown by tol, are
+    inside the box too.  None when no solution is found (a degenerate cell).
+    """
+    import itertools
+
+    A, b = np.asarray(cell.A, float), np.asarray(cell.b, float) + tol
+    w = A.shape[1]
+    combos = np.array(list(itertools.combinations(range(len(b)), w)), dtype=int).reshape(-1, w)
+    if not len(combos):
+        return None
+    M, r = A[combos], b[combos]
+    ok = np.abs(np.linalg.det(M)) > 1e-12
+    if not ok.any():
+        return None
+    X = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
+    margin = 1e-9 * (1.0 + np.max(np.abs(X), axis=1))
+    X = X[np.all(X @ A.T - b <= margin[:, None], axis=1)]
+    if len(X) < w + 1:
+        return None
+    V = np.asarray(cell.vertices, float)
+    lo = np.minimum(X.min(axis=0), V.min(axis=0) - tol) if len(V) else X.min(axis=0)
+    hi = np.maximum(X.max(axis=0), V.max(axis=0) + tol) if len(V) else X.max(axis=0)
+    return lo, hi
 
 
 def _near_loose(A: np.ndarray, b: np.ndarray, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
