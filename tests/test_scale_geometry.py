@@ -24,13 +24,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
 from benchmarks.scenarios import boxes_3d
 from ltlplan.abstraction import abstract, adjacency, decompose3d
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
+from ltlplan.continuous import candidate as C
 from ltlplan.continuous import contact, transitions
+from ltlplan.continuous import formulations as F
 from ltlplan.continuous import problem as P
 from ltlplan.errors import WorldError
 from ltlplan.verify import geometry as geo
@@ -538,3 +541,95 @@ def test_the_grown_box_is_the_box_of_the_grown_polytope(pts, w, grow):
     lo, hi = got
     assert np.all(X >= lo - 1e-9) and np.all(X <= hi + 1e-9)
     assert np.allclose(lo, X.min(axis=0), atol=1e-7) and np.allclose(hi, X.max(axis=0), atol=1e-7)
+
+
+# ---------------------------------------------------------------------------- the sparse LP from cached blocks
+
+
+def reference_assemble_sparse(problem, cells, loop):
+    """The sparse matrix block by block, each block's nonzeros found anew (the plain form of assemble_sparse)."""
+    robot = problem.robot
+    n, m, K = robot.n, robot.m, len(cells) - 1
+    nx = n * (K + 1)
+    ri, ci, vals, kind, step, other, lo, hi, reals, extras, counts = [], [], [], [], [], [], [], [], [], [], []
+    nrows = 0
+
+    def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None, extra=None):
+        nonlocal nrows
+        ri.append(rows_local + nrows)
+        ci.append(cols)
+        vals.append(values)
+        kind.append(np.full(count, k))
+        step.append(np.full(count, s) if np.isscalar(s) else s)
+        other.append(np.full(count, o))
+        lo.append(np.broadcast_to(lo_b, count))
+        hi.append(np.broadcast_to(hi_b, count))
+        reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
+        extras.append(extra)
+        counts.append(count)
+        nrows += count
+
+    if K > 0:
+        add_block(*F._dynamics_triplets(robot, K), K * n, C.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
+    nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
+    for t, k, o, key, rows, b_rows, real, extra in F._position_blocks(problem, cells, 0):
+        if key not in nonzeros:
+            L = rows.matrix()
+            r, c = np.nonzero(L)
+            nonzeros[key] = (r, c, L[r, c])
+        r, c, values = nonzeros[key]
+        add_block(r, n * t + c, values, len(b_rows), k, t, o, -np.inf, b_rows, real, extra)
+    if loop is not None:
+        rows_local = np.concatenate([np.arange(n), np.arange(n)])
+        cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])
+        add_block(rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), n, C.CLOSE, K, loop, 0.0, 0.0)
+
+    ncols = nx + 2 * m * K
+    matrix = sp.coo_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))), shape=(nrows, ncols)).tocsc()
+    col_kind, col_step, col_sign = F._columns(n, m, K, range(K + 1))
+
+    def recover(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X = values[:nx].reshape(K + 1, n).copy()
+        u = values[nx : nx + m * K] - values[nx + m * K :]
+        return X, u.reshape(K, m)
+
+    return C.CandidateLp.create(
+        cells, loop, n, m, None, matrix,
+        np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
+        np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
+        col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), C.tight_steps(problem, K, loop),
+        F._joined(extras, counts),
+    )
+
+
+@pytest.mark.parametrize("robust", [False, True])
+def test_the_sparse_matrix_from_cached_blocks_equals_the_plain_assembly(robust):
+    """On random walks over a polygon world's cells (stays, moves, lassos), candidate after candidate in one
+    session: the same matrix, row kinds, steps, bounds, codes and label extras."""
+    from benchmarks.scenarios import random_polygons
+    from ltlplan.continuous.session import LpSession
+
+    w = World.from_dict(random_polygons(30, seed=2, dt=0.5))
+    graph = abstract(w)
+    labels = P.LabelMargin((0.05, 0.02)) if robust else None
+    problem = P.ContinuousProblem.build(w.robot, graph, formulation="sparse", labels=labels)
+    session = LpSession(problem)
+    rng = np.random.default_rng(5)
+    extra_seen = False
+    for trial in range(6):
+        seq = [int(rng.integers(len(graph.cells)))]
+        for _ in range(int(rng.integers(0, 40))):
+            nb = graph.neighbors(seq[-1])
+            seq.append(seq[-1] if rng.random() < 0.3 or not nb else int(rng.choice(nb)))
+        loop = int(rng.integers(len(seq))) if trial % 2 else None
+        got = F.assemble(session, tuple(seq), loop, start=None)
+        want = reference_assemble_sparse(problem, tuple(seq), loop)
+        assert (got.matrix != want.matrix).nnz == 0 and got.matrix.shape == want.matrix.shape
+        for name in ("kind", "step", "other", "lo", "hi", "real", "col_kind", "col_step", "col_sign"):
+            assert np.array_equal(getattr(got, name), getattr(want, name)), name
+            assert getattr(got, name).dtype == getattr(want, name).dtype, name
+        a, b = got.layout.label_extra, want.layout.label_extra
+        assert (a is None) == (b is None) and (a is None or np.array_equal(a, b))
+        extra_seen = extra_seen or (a is not None and bool(np.any(a > 0)))
+    assert any(key[0] == "sparse" for key in session.row_operators)  # the blocks came from the cache
+    assert extra_seen == robust  # the robust problem's label rows keep more than the margin somewhere

@@ -42,7 +42,7 @@ def assemble(session: LpSession, cells: tuple[int, ...], loop: int | None, *, st
     """
     problem = session.problem
     if problem.formulation == "sparse":
-        return assemble_sparse(problem, cells, loop)
+        return assemble_sparse(problem, cells, loop, session.row_operators)
     return assemble_condensed(session, cells, loop, start=start or 0)
 
 
@@ -379,43 +379,61 @@ def _dynamics_triplets(robot, K: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return rows_local, cols, values
 
 
-def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None) -> CandidateLp:
-    """The sparse matrix: columns ``x_0..x_K``, ``u^+``, ``u^-``; rows DYN, CELL, SEG, CLOSE."""
+def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None,
+                    cache: dict | None = None) -> CandidateLp:
+    """The sparse matrix: columns ``x_0..x_K``, ``u^+``, ``u^-``; rows DYN, CELL, SEG, CLOSE.
+
+    A cell, segment or arc block's nonzeros over its step's state, bounds,
+    codes and label extra depend on its key only: they are found once per
+    ``cache`` (the session's; None: this call's), and a candidate's matrix
+    is put together from them by a few concatenations and repeats (no array
+    made per block).
+    """
     robot = problem.robot
     n, m, K = robot.n, robot.m, len(cells) - 1
     nx = n * (K + 1)
-    ri, ci, vals, kind, step, other, lo, hi, reals, extras, counts = [], [], [], [], [], [], [], [], [], [], []
-    nrows = 0
-
-    def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None, extra=None):
-        nonlocal nrows
-        ri.append(rows_local + nrows)
-        ci.append(cols)
-        vals.append(values)
-        kind.append(np.full(count, k))
-        step.append(np.full(count, s) if np.isscalar(s) else s)
-        other.append(np.full(count, o))
-        lo.append(np.broadcast_to(lo_b, count))
-        hi.append(np.broadcast_to(hi_b, count))
-        reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
-        extras.append(extra)
-        counts.append(count)
-        nrows += count
-
-    if K > 0:
-        add_block(*_dynamics_triplets(robot, K), K * n, DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
-    nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
+    cache = {} if cache is None else cache
+    entries, steps, kinds, others = [], [], [], []
     for t, k, o, key, rows, b_rows, real, extra in _position_blocks(problem, cells, 0):
-        if key not in nonzeros:
-            L = rows.matrix()
+        entry = cache.get(("sparse",) + key)
+        if entry is None:
+            L = rows.matrix()  # (count, n) over the state of step t
             r, c = np.nonzero(L)
-            nonzeros[key] = (r, c, L[r, c])
-        r, c, values = nonzeros[key]
-        add_block(r, n * t + c, values, len(b_rows), k, t, o, -np.inf, b_rows, real, extra)
+            entry = cache[("sparse",) + key] = _SparseBlock(r, c, L[r, c], np.asarray(b_rows, float),
+                                                            np.asarray(real, np.int8), extra)
+        entries.append(entry)
+        steps.append(t)
+        kinds.append(k)
+        others.append(o)
+    counts = np.array([len(e.b) for e in entries], dtype=np.int64)
+    nnz = np.array([len(e.row) for e in entries], dtype=np.int64)
+    steps_a = np.asarray(steps, dtype=np.int64)
+    parts = []  # per group of rows: (rows, cols, values, kind, step, other, lo, hi, real, extras, block counts)
+    if K > 0:
+        r, c, v = _dynamics_triplets(robot, K)
+        parts.append((r, c, v, np.full(K * n, DYN), np.repeat(np.arange(K), n), np.full(K * n, -1),
+                      np.zeros(K * n), np.zeros(K * n), np.zeros(K * n, np.int8), [None], [K * n]))
+    nrows = K * n
+    if entries:
+        first_row = nrows + np.concatenate([[0], np.cumsum(counts)[:-1]])
+        total = int(counts.sum())
+        parts.append((np.concatenate([e.row for e in entries]) + np.repeat(first_row, nnz),
+                      np.concatenate([e.col for e in entries]) + np.repeat(n * steps_a, nnz),
+                      np.concatenate([e.value for e in entries]),
+                      np.repeat(np.asarray(kinds), counts), np.repeat(steps_a, counts),
+                      np.repeat(np.asarray(others), counts), np.full(total, -np.inf),
+                      np.concatenate([e.b for e in entries]), np.concatenate([e.real for e in entries]),
+                      [e.extra for e in entries], counts.tolist()))
+        nrows += total
     if loop is not None:
-        rows_local = np.concatenate([np.arange(n), np.arange(n)])
+        rows_local = np.concatenate([np.arange(n), np.arange(n)]) + nrows
         cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])
-        add_block(rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), n, CLOSE, K, loop, 0.0, 0.0)
+        parts.append((rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), np.full(n, CLOSE), np.full(n, K),
+                      np.full(n, loop), np.zeros(n), np.zeros(n), np.zeros(n, np.int8), [None], [n]))
+        nrows += n
+    ri, ci, vals, kind, step, other, lo, hi, reals = ([p[i] for p in parts] for i in range(9))
+    extras = [e for p in parts for e in p[9]]
+    counts = [c for p in parts for c in p[10]]
 
     ncols = nx + 2 * m * K
     matrix = sp.coo_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))), shape=(nrows, ncols)).tocsc()
@@ -433,3 +451,15 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), tight_steps(problem, K, loop),
         _joined(extras, counts),
     )
+
+
+@dataclass(frozen=True, eq=False)
+class _SparseBlock:
+    """A cell, segment or arc block of the sparse LP: its nonzeros over its step's state, bounds, codes, label extra."""
+
+    row: np.ndarray
+    col: np.ndarray
+    value: np.ndarray
+    b: np.ndarray
+    real: np.ndarray
+    extra: np.ndarray | None

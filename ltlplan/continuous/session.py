@@ -86,8 +86,9 @@ class LpSession:
       :class:`~ltlplan.errors.TimeLimitReached`;
     * ``stats``: :class:`LpStats` of every solve made in the session;
     * ``row_operators``: condensed row blocks shared by the candidates, keyed
-      by block, and the powers of the base operators the blocks share (filled
-      by :mod:`~ltlplan.continuous.formulations`);
+      by block, and the powers of the base operators the blocks share, or the
+      sparse form's blocks (keys ``("sparse", ...)``; filled by
+      :mod:`~ltlplan.continuous.formulations`);
     * ``hop_tables``: hop distances and predecessors in the cell graph, keyed by
       source cell (filled by :mod:`~ltlplan.continuous.generalize`);
     * ``last_candidate``: the solver of the last candidate, so that
