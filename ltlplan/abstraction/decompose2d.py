@@ -139,8 +139,12 @@ def triangulate(faces: list[Face]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return points, ids[keep], face_of[keep]
 
 
-def _turn(points: np.ndarray, a: int, b: int, c: int) -> tuple[float, float, float, float]:
-    """For the corner a→b→c: cross and dot of its edge vectors, the sine of the turn, b's distance to chord ac."""
+def _turn(points, a: int, b: int, c: int) -> tuple[float, float, float, float]:
+    """For the corner a→b→c: cross and dot of its edge vectors, the sine of the turn, b's distance to chord ac.
+
+    ``points`` is a sequence of ``(x, y)``: a list of Python floats (``ndarray.tolist()``) is read far
+    faster than an array's rows, with the same values.
+    """
     (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
     ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
     cross, dot = ux * vy - uy * vx, ux * vx + uy * vy
@@ -149,7 +153,7 @@ def _turn(points: np.ndarray, a: int, b: int, c: int) -> tuple[float, float, flo
     return cross, dot, sine, (abs(cross) / chord if chord > 0 else math.inf)
 
 
-def _straight(points: np.ndarray, a: int, b: int, c: int, tol: float) -> bool:
+def _straight(points, a: int, b: int, c: int, tol: float) -> bool:
     """Whether a→b→c goes straight on: b within tol of the chord ac and the turn below ANGLE_TOL.
 
     Both are needed: the distance alone would let a chain of tiny edges turn a
@@ -159,7 +163,7 @@ def _straight(points: np.ndarray, a: int, b: int, c: int, tol: float) -> bool:
     return dot > 0 and dist <= tol and abs(sine) <= ANGLE_TOL
 
 
-def _convex(points: np.ndarray, a: int, b: int, c: int, tol: float) -> bool:
+def _convex(points, a: int, b: int, c: int, tol: float) -> bool:
     """Whether the corner a→b→c of a counter-clockwise piece is convex (a left turn) or straight."""
     return _turn(points, a, b, c)[0] >= 0 or _straight(points, a, b, c, tol)
 
@@ -201,6 +205,7 @@ def hertel_mehlhorn(
         return t
 
     piece: dict[int, list[int]] = {t: list(tri) for t, tri in enumerate(triangles.tolist())}
+    xy = points.tolist()  # the corner tests read Python floats (see _turn)
     for u, v in diagonals:
         P, Q = find(owner[(u, v)]), find(owner[(v, u)])
         if P == Q:  # cannot happen for convex pieces (they share at most one edge); be safe
@@ -208,9 +213,9 @@ def hertel_mehlhorn(
         p, q = piece[P], piece[Q]
         i = p.index(u)  # p: ... u, v ...
         j = q.index(v)  # q: ... v, u ...
-        if not _convex(points, p[i - 1], u, q[(j + 2) % len(q)], tol):
+        if not _convex(xy, p[i - 1], u, q[(j + 2) % len(q)], tol):
             continue
-        if not _convex(points, q[j - 1], v, p[(i + 2) % len(p)], tol):
+        if not _convex(xy, q[j - 1], v, p[(i + 2) % len(p)], tol):
             continue
         # p rotated to run from v to u, then q's vertices strictly after u up to strictly before v.
         q_rot = q[j + 1 :] + q[: j + 1]  # starts at u, ends at v
@@ -278,15 +283,17 @@ def corners(points: np.ndarray, piece: tuple[int, ...], tol: float) -> np.ndarra
     Straight vertices are dropped one at a time, re-testing the neighbours
     against the new chord.
     """
-    ring = list(piece)
+    piece = list(piece)
+    xy = points[piece].tolist()  # the piece's own points, read as Python floats (see _turn)
+    ring = list(range(len(piece)))
     k = 0
     stable = 0
     while len(ring) > 3 and stable < len(ring):
         n = len(ring)
-        if _straight(points, ring[(k - 1) % n], ring[k % n], ring[(k + 1) % n], tol):
+        if _straight(xy, ring[(k - 1) % n], ring[k % n], ring[(k + 1) % n], tol):
             del ring[k % n]
             stable = 0
         else:
             k += 1
             stable += 1
-    return points[ring]
+    return points[[piece[i] for i in ring]]

@@ -215,7 +215,7 @@ def _frozen(a) -> np.ndarray:
 
 def _polygon_rows(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit outward rows of a counter-clockwise convex polygon: edge p→q gives n = (q_y - p_y, p_x - q_x)/|q - p|."""
-    D = np.roll(V, -1, axis=0) - V
+    D = np.concatenate([V[1:], V[:1]]) - V  # q - p along each edge (np.roll's values, without its overhead)
     N = np.c_[D[:, 1], -D[:, 0]]
     N = N / np.linalg.norm(N, axis=1)[:, None] + 0.0  # + 0.0 turns -0.0 into 0.0
     return N, np.einsum("ij,ij->i", N, V)
@@ -223,9 +223,10 @@ def _polygon_rows(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _thin(V: np.ndarray, tol: float) -> bool:
     """Whether a convex polygon is narrower than tol (2·area/perimeter)."""
+    W = np.concatenate([V[1:], V[:1]])  # each vertex's successor
     x, y = V[:, 0], V[:, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-    perimeter = float(np.sum(np.linalg.norm(np.roll(V, -1, axis=0) - V, axis=1)))
+    area = 0.5 * abs(float(np.dot(x, W[:, 1]) - np.dot(y, W[:, 0])))
+    perimeter = float(np.sum(np.linalg.norm(W - V, axis=1)))
     return len(V) < 3 or 2 * area <= tol * perimeter
 
 
