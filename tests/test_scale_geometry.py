@@ -535,8 +535,10 @@ def test_the_grown_box_is_the_box_of_the_grown_polytope(pts, w, grow):
         A, b, V = from_vertices(np.array(pts, float)[:, :w] / 4, 1e-9)
     except DegenerateError:
         reject()
-    got = contact._grown_box(Cell(0, A, b, V, frozenset()), grow)
-    assert got is not None
+    cell = Cell(0, A, b, V, frozenset())
+    boxes = contact._grown_boxes([cell, cell], grow)  # two of the same row count: solved together
+    assert set(boxes) == {0, 1} and all(np.array_equal(x, y) for x, y in zip(boxes[0], boxes[1]))
+    got = boxes[0]
     X = HalfspaceIntersection(np.hstack([A, -(b + grow)[:, None]]), V.mean(axis=0)).intersections
     lo, hi = got
     assert np.all(X >= lo - 1e-9) and np.all(X <= hi + 1e-9)

@@ -108,7 +108,7 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
     bound grown by tol, so the points farther away (found with a k-d tree on
     the box's enclosing ball) fail that row and do not hold; a cell without
     such rows in every direction is bounded by the box of its grown polytope's
-    vertices instead (:func:`_grown_box`), and only when that fails tested
+    vertices instead (:func:`_grown_boxes`), and only when that fails tested
     against every point first (:func:`_near_loose`).
     """
     n, w = len(cells), points.shape[1]
@@ -131,8 +131,8 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
         for c, near in zip(np.flatnonzero(boxed), cKDTree(points).query_ball_point(centre, radius)):
             C.append(np.full(len(near), c))
             Q.append(np.asarray(near, dtype=int))
-    grown = {int(c): _grown_box(cells[c], tol) for c in np.flatnonzero(~boxed)}
-    grown = {c: box for c, box in grown.items() if box is not None}
+    unboxed = np.flatnonzero(~boxed).tolist()
+    grown = {unboxed[k]: box for k, box in _grown_boxes([cells[c] for c in unboxed], tol).items()}
     if grown:
         ids = np.array(sorted(grown))
         glo = np.array([grown[c][0] for c in ids.tolist()])
@@ -156,36 +156,47 @@ def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, n
     return C[order], Q[order], on[order]
 
 
-def _grown_box(cell, tol: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """The bounding box of ``{p : A p <= b + tol}`` (the cell grown by tol row by row), or None if not found.
+def _grown_boxes(cells, tol: float) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """``{k: (lo, hi)}``: the bounding box of ``{p : A p <= b + tol}`` (cell k grown by tol row by row), where found.
 
     A bounded polytope is the hull of its vertices, and each vertex solves w
     of its rows as equations: every choice of w rows (with an invertible
     system) is solved, and the solutions within every row (tol plus a
     rounding margin of 1e-9 of the coordinates, which can only widen the
     box) are its vertices.  The cell's own vertices, grown by tol, are
-    inside the box too.  None when no solution is found (a degenerate cell).
+    inside the box too.  A cell with fewer than w + 1 such solutions (a
+    degenerate one) gets no box.  Cells with the same number of rows are
+    solved together.
     """
     import itertools
 
-    A, b = np.asarray(cell.A, float), np.asarray(cell.b, float) + tol
-    w = A.shape[1]
-    combos = np.array(list(itertools.combinations(range(len(b)), w)), dtype=int).reshape(-1, w)
-    if not len(combos):
-        return None
-    M, r = A[combos], b[combos]
-    ok = np.abs(np.linalg.det(M)) > 1e-12
-    if not ok.any():
-        return None
-    X = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
-    margin = 1e-9 * (1.0 + np.max(np.abs(X), axis=1))
-    X = X[np.all(X @ A.T - b <= margin[:, None], axis=1)]
-    if len(X) < w + 1:
-        return None
-    V = np.asarray(cell.vertices, float)
-    lo = np.minimum(X.min(axis=0), V.min(axis=0) - tol) if len(V) else X.min(axis=0)
-    hi = np.maximum(X.max(axis=0), V.max(axis=0) + tol) if len(V) else X.max(axis=0)
-    return lo, hi
+    out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    by_rows: dict[int, list[int]] = {}
+    for k, c in enumerate(cells):
+        by_rows.setdefault(len(c.b), []).append(k)
+    for rows, ks in by_rows.items():
+        w = cells[ks[0]].dim
+        combos = np.array(list(itertools.combinations(range(rows), w)), dtype=int).reshape(-1, w)
+        if not len(combos):
+            continue
+        A = np.array([cells[k].A for k in ks], float)  # (cells, rows, w)
+        b = np.array([cells[k].b for k in ks], float) + tol
+        M, r = A[:, combos], b[:, combos]  # (cells, combos, w, w), (cells, combos, w)
+        ok = np.abs(np.linalg.det(M)) > 1e-12
+        X = np.zeros(r.shape)
+        X[ok] = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
+        margin = 1e-9 * (1.0 + np.max(np.abs(X), axis=2))
+        inside = ok & np.all(np.einsum("ncw,nrw->ncr", X, A) - b[:, None, :] <= margin[..., None], axis=2)
+        for row, k in enumerate(ks):
+            Xk = X[row][inside[row]]
+            if len(Xk) < w + 1:
+                continue
+            V = np.asarray(cells[k].vertices, float)
+            lo, hi = Xk.min(axis=0), Xk.max(axis=0)
+            if len(V):
+                lo, hi = np.minimum(lo, V.min(axis=0) - tol), np.maximum(hi, V.max(axis=0) + tol)
+            out[k] = (lo, hi)
+    return out
 
 
 def _near_loose(A: np.ndarray, b: np.ndarray, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
