@@ -31,7 +31,7 @@ from hypothesis import strategies as st
 from benchmarks.scenarios import boxes_3d
 from ltlplan.abstraction import abstract, adjacency, decompose3d
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
-from ltlplan.continuous import candidate as C
+from ltlplan.continuous import candidate as cand
 from ltlplan.continuous import contact, transitions
 from ltlplan.continuous import formulations as F
 from ltlplan.continuous import problem as P
@@ -572,7 +572,7 @@ def reference_assemble_sparse(problem, cells, loop):
         nrows += count
 
     if K > 0:
-        add_block(*F._dynamics_triplets(robot, K), K * n, C.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
+        add_block(*F._dynamics_triplets(robot, K), K * n, cand.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
     nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
     for t, k, o, key, rows, b_rows, real, extra in F._position_blocks(problem, cells, 0):
         if key not in nonzeros:
@@ -584,7 +584,7 @@ def reference_assemble_sparse(problem, cells, loop):
     if loop is not None:
         rows_local = np.concatenate([np.arange(n), np.arange(n)])
         cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])
-        add_block(rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), n, C.CLOSE, K, loop, 0.0, 0.0)
+        add_block(rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), n, cand.CLOSE, K, loop, 0.0, 0.0)
 
     ncols = nx + 2 * m * K
     matrix = sp.coo_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))), shape=(nrows, ncols)).tocsc()
@@ -595,11 +595,11 @@ def reference_assemble_sparse(problem, cells, loop):
         u = values[nx : nx + m * K] - values[nx + m * K :]
         return X, u.reshape(K, m)
 
-    return C.CandidateLp.create(
+    return cand.CandidateLp.create(
         cells, loop, n, m, None, matrix,
         np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
         np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
-        col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), C.tight_steps(problem, K, loop),
+        col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), cand.tight_steps(problem, K, loop),
         F._joined(extras, counts),
     )
 
@@ -635,3 +635,33 @@ def test_the_sparse_matrix_from_cached_blocks_equals_the_plain_assembly(robust):
         extra_seen = extra_seen or (a is not None and bool(np.any(a > 0)))
     assert any(key[0] == "sparse" for key in session.row_operators)  # the blocks came from the cache
     assert extra_seen == robust  # the robust problem's label rows keep more than the margin somewhere
+
+
+@pytest.mark.parametrize("world", [boxes_3d(20, seed=4, dt=0.5), POLYTOPES], ids=["boxes20", "polytopes"])
+def test_the_facets_prepared_in_one_batch_equal_those_prepared_one_by_one(world):
+    """Every facet of the cut's pieces (also those with fewer than 3 points, between others): the same ring and box."""
+    w = World.from_dict(world)
+    tol = RELATIVE_TOLERANCE * w.scale
+    polys = [c for c, _ in decompose3d.cut(w, tol)]
+    faces = np.array([(c, r) for c, P in enumerate(polys) for r in range(len(P.b))])
+    rng = np.random.default_rng(0)
+    faces = np.vstack([faces, [[0, 0], [len(polys) - 1, 0]]])  # and a row of the last cell: another cell's plane
+    batch, single = adjacency._Facets(polys, tol), adjacency._Facets(polys, tol)
+    batch.prepare(faces[rng.permutation(len(faces))])
+    for c, r in faces.tolist():
+        assert batch._prepared_facets[(c, r)] == single._prepared(c, r)
+        assert batch._boxes[(c, r)] == single._box(c, r)
+    # rows touching a box at an edge (2 points) and at a vertex (1), after facets of 4: their points stay out of those boxes
+    from ltlplan.world.convex import Polytope
+
+    V = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 2.0) for z in (0.0, 3.0)])
+    A = np.vstack([np.eye(3), -np.eye(3), [[1, 1, 0]] / np.sqrt(2), [[1, 1, 1]] / np.sqrt(3)])
+    b = np.r_[1, 2, 3, 0, 0, 0, 3 / np.sqrt(2), 6 / np.sqrt(3)]
+    cube = [Polytope(A, b, V)]
+    faces = np.array([(0, r) for r in range(len(b))])
+    batch, single = adjacency._Facets(cube, 1e-9), adjacency._Facets(cube, 1e-9)
+    batch.prepare(faces[::-1])
+    for c, r in faces.tolist():
+        assert batch._prepared_facets[(c, r)] == single._prepared(c, r)
+        assert batch._boxes[(c, r)] == single._box(c, r)
+    assert batch._boxes[(0, 6)] is None and batch._boxes[(0, 7)] is None

@@ -88,8 +88,13 @@ class _Facets:
         uv = uv[order]
         ring = list(map(tuple, uv.tolist()))
         has = count >= 3
-        lo_b = np.minimum.reduceat(uv, first[has], axis=0).tolist() if has.any() else []
-        hi_b = np.maximum.reduceat(uv, first[has], axis=0).tolist() if has.any() else []
+        if has.any():  # the boxes of the rings, from the points of those facets only
+            mine = uv[has[fid[order]]]
+            starts = np.concatenate([[0], np.cumsum(count[has])[:-1]])
+            lo_b = np.minimum.reduceat(mine, starts, axis=0).tolist()
+            hi_b = np.maximum.reduceat(mine, starts, axis=0).tolist()
+        else:
+            lo_b = hi_b = []
         boxes = iter(zip(lo_b, hi_b))
         for (c, r), f0, n, ok in zip(faces.tolist(), first.tolist(), count.tolist(), has.tolist()):
             if ok:
