@@ -34,6 +34,7 @@ from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
 from ltlplan.continuous import candidate as cand
 from ltlplan.continuous import contact, transitions
 from ltlplan.continuous import formulations as F
+from ltlplan.continuous.sparse import dynamics_triplets
 from ltlplan.continuous import problem as P
 from ltlplan.errors import WorldError
 from ltlplan.verify import geometry as geo
@@ -572,7 +573,7 @@ def reference_assemble_sparse(problem, cells, loop):
         nrows += count
 
     if K > 0:
-        add_block(*F._dynamics_triplets(robot, K), K * n, cand.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
+        add_block(*dynamics_triplets(robot, K), K * n, cand.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
     nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
     for t, k, o, key, rows, b_rows, real, extra in F._position_blocks(problem, cells, 0):
         if key not in nonzeros:

@@ -33,6 +33,7 @@ import scipy.sparse as sp
 from ltlplan.continuous.candidate import ARC, BOUND, CELL, CLOSE, DYN, SEG, UCOL, XCOL, CandidateLp, tight_steps
 from ltlplan.continuous.problem import ContinuousProblem
 from ltlplan.continuous.session import LpSession
+from ltlplan.continuous.sparse import dynamics_triplets, sparse_block
 
 
 def assemble(session: LpSession, cells: tuple[int, ...], loop: int | None, *, start: int | None) -> CandidateLp:
@@ -352,33 +353,6 @@ def assemble_condensed(session: LpSession, cells: tuple[int, ...], loop: int | N
     )
 
 
-class _Triplets:
-    """The nonzeros of a dense matrix as ``row, col, data`` arrays."""
-
-    def __init__(self, M: np.ndarray) -> None:
-        self.row, self.col = np.nonzero(M)
-        self.data = M[self.row, self.col]
-
-
-def _dynamics_triplets(robot, K: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The nonzeros (rows, columns, values) of the sparse LP's DYN rows ``x_{t+1} - A x_t - B (u^+_t - u^-_t) = 0``."""
-    n, m = robot.n, robot.m
-    nx = n * (K + 1)
-    Ac, Bc = _Triplets(robot.A), _Triplets(robot.B)
-    ts = np.arange(K)
-    eye_r = (ts[:, None] * n + np.arange(n)[None, :]).ravel()
-    eye_c = ((ts + 1)[:, None] * n + np.arange(n)[None, :]).ravel()
-    a_r = (ts[:, None] * n + Ac.row[None, :]).ravel()
-    a_c = (ts[:, None] * n + Ac.col[None, :]).ravel()
-    up0 = (nx + m * ts)[:, None]
-    um0 = (nx + m * K + m * ts)[:, None]
-    b_r = (ts[:, None] * n + Bc.row[None, :]).ravel()
-    rows_local = np.concatenate([eye_r, a_r, b_r, b_r])
-    cols = np.concatenate([eye_c, a_c, (up0 + Bc.col[None, :]).ravel(), (um0 + Bc.col[None, :]).ravel()])
-    values = np.concatenate([np.ones(K * n), np.tile(-Ac.data, K), np.tile(-Bc.data, K), np.tile(Bc.data, K)])
-    return rows_local, cols, values
-
-
 def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: int | None,
                     cache: dict | None = None) -> CandidateLp:
     """The sparse matrix: columns ``x_0..x_K``, ``u^+``, ``u^-``; rows DYN, CELL, SEG, CLOSE.
@@ -395,13 +369,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
     cache = {} if cache is None else cache
     entries, steps, kinds, others = [], [], [], []
     for t, k, o, key, rows, b_rows, real, extra in _position_blocks(problem, cells, 0):
-        entry = cache.get(("sparse",) + key)
-        if entry is None:
-            L = rows.matrix()  # (count, n) over the state of step t
-            r, c = np.nonzero(L)
-            entry = cache[("sparse",) + key] = _SparseBlock(r, c, L[r, c], np.asarray(b_rows, float),
-                                                            np.asarray(real, np.int8), extra)
-        entries.append(entry)
+        entries.append(sparse_block(cache, key, rows, b_rows, real, extra))
         steps.append(t)
         kinds.append(k)
         others.append(o)
@@ -410,7 +378,7 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
     steps_a = np.asarray(steps, dtype=np.int64)
     parts = []  # per group of rows: (rows, cols, values, kind, step, other, lo, hi, real, extras, block counts)
     if K > 0:
-        r, c, v = _dynamics_triplets(robot, K)
+        r, c, v = dynamics_triplets(robot, K)
         parts.append((r, c, v, np.full(K * n, DYN), np.repeat(np.arange(K), n), np.full(K * n, -1),
                       np.zeros(K * n), np.zeros(K * n), np.zeros(K * n, np.int8), [None], [K * n]))
     nrows = K * n
@@ -451,15 +419,3 @@ def assemble_sparse(problem: ContinuousProblem, cells: tuple[int, ...], loop: in
         col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), tight_steps(problem, K, loop),
         _joined(extras, counts),
     )
-
-
-@dataclass(frozen=True, eq=False)
-class _SparseBlock:
-    """A cell, segment or arc block of the sparse LP: its nonzeros over its step's state, bounds, codes, label extra."""
-
-    row: np.ndarray
-    col: np.ndarray
-    value: np.ndarray
-    b: np.ndarray
-    real: np.ndarray
-    extra: np.ndarray | None

@@ -14,7 +14,7 @@ from ltlplan.continuous.contact import contact_rows
 from ltlplan.continuous.dynamics import LpArrays, as_robot
 from ltlplan.continuous.transitions import Transition, matched_rows, transition_table
 from ltlplan.errors import warn
-from ltlplan.world.convex import face_measures as convex_face_measures
+from ltlplan.world.faces import face_measures as convex_face_measures
 from ltlplan.world.models import Robot
 
 OBJECTIVES = ("effort", "feasibility")
@@ -246,7 +246,7 @@ class ContinuousProblem:
 
 
 def face_measures(cells, tol: float) -> list[np.ndarray]:
-    """Per cell, per row: the length (2D) or area (3D) of the cell's face on that row (:func:`~ltlplan.world.convex.face_measures`)."""
+    """Per cell, per row: the length (2D) or area (3D) of the cell's face on that row (:func:`~ltlplan.world.faces.face_measures`)."""
     return convex_face_measures([(c.A, c.b, c.vertices) for c in cells], tol)
 
 
