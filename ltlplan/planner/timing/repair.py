@@ -5,7 +5,6 @@ See :mod:`ltlplan.planner.timing` (":func:`retime`").
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Callable, Mapping, Sequence
 
@@ -13,12 +12,12 @@ import numpy as np
 
 from ltlplan.continuous import ContinuousProblem, LpSession, check
 from ltlplan.continuous.explain import earliest_infeasible_prefix, full_system, prefix_system
-from ltlplan.continuous.lp import CandidateSolver, ray_support
+from ltlplan.continuous.lp import CandidateSolver, effort_cost, ray_support, search_cost
 from ltlplan.continuous.candidate import cell_ids
 from ltlplan.continuous.session import session_for
 from ltlplan.planner.timing.convention import (CLOSURE_GROWTH, CONFIRM_EVERY, GROWTH, MAX_TOTAL, WIDEN_EVERY,
                                               SessionClock, Timing, ending_visit, estimate, expand,
-                                              loop_offset)
+                                              grown, loop_offset)
 
 def _validate(problem: ContinuousProblem, visits, loop_visit, fixed) -> tuple[tuple[int, ...], int | None, dict[int, int]]:
     visits = cell_ids(problem, visits, who="timing", item="visit", empty="at least one visit is needed")
@@ -76,7 +75,10 @@ def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | N
         ends.append(K)
 
     def infeasible(end: int) -> bool:
-        return not solver.feasible(prefix_system(end - 1), purpose="timing")
+        # With the effort as its cost (the verdict is the same): measured on the hidden-modes system's K = 709
+        # candidate, the bisection's prefixes took 67, 55, 28 and 43 dual simplex iterations instead of 365,
+        # 108, 532 and 163 without one (docs/design-timing.md).
+        return not solver.feasible(prefix_system(end - 1), purpose="timing", cost=effort_cost)
 
     hi = len(ends) - 1
     if solver.loop is not None and not infeasible(ends[hi]):
@@ -94,11 +96,11 @@ def _failing_step(solver: CandidateSolver, d: Sequence[int], loop_visit: int | N
 def _closure_hint(solver: CandidateSolver) -> bool:
     """Whether the Farkas ray of the candidate's (infeasible) LP uses the closure rows: a hint, not a proof.
 
-    One warm re-solve of the system just found infeasible (its basis is the
-    certificate).  A ray without the closure proves the path itself
+    One warm re-solve of the system just found infeasible, with the check's
+    own cost (so it starts from the basis that certified it).  A ray without the closure proves the path itself
     infeasible; one with it only suggests that the closure is to blame.
     """
-    out, lp = solver.solve(full_system(solver), purpose="timing", want_ray=True)
+    out, lp = solver.solve(full_system(solver), purpose="timing", want_ray=True, cost=search_cost(solver.problem))
     if out.feasible:
         return False
     support = ray_support(lp, out.ray)
@@ -112,7 +114,7 @@ def _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
     None when no free visit is left to shrink.
     """
     if durations is None:
-        d = list(estimate(problem, visits, loop_visit, max_total=max_total))
+        d = list(estimate(problem, visits, loop_visit, rest=rest, max_total=max_total))
     else:
         d = [int(x) for x in durations]
         if len(d) != len(visits) or min(d) < 1:
@@ -126,6 +128,30 @@ def _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
         for i in free:
             d[i] = max(1, int(0.9 * d[i]))
     return d
+
+
+def _carried(repaired, d: list[int], fixed, loop_visit, rest, max_total) -> list[int]:
+    """``d`` with the visits before the last at least as long as an earlier ending's path repairs made them.
+
+    A path failure is the infeasibility of a prefix ``0 .. s`` with ``x0`` and
+    without the closure: it involves only the visits up to the one holding
+    ``s``, the same in every ending of the visits, so each ending would make
+    the repairs of the one before again (the hidden-modes system: 709 → 805 →
+    905 samples, a check and 3-5 diagnosis LPs of seconds each per round).
+    The last visit is not carried (its duration is the ending's own: a stop,
+    an orbit).  ``d`` itself when nothing was carried or the carried guess
+    would exceed ``max_total``.
+    """
+    if repaired is None:
+        return d
+    out = [max(x, repaired[i]) if i < len(d) - 1 and i not in fixed else x for i, x in enumerate(d)]
+    return out if _samples(out, loop_visit, rest) <= max_total else d
+
+
+def _record_path_repair(session: LpSession, visits: tuple[int, ...], d: list[int]) -> None:
+    """Keep the durations of the visits before the last after a path repair (elementwise the longest so far)."""
+    before = session.path_repairs.get(visits, (1,) * len(d))
+    session.path_repairs[visits] = tuple(max(a, b) for a, b in zip(before, d[:-1])) + (1,)
 
 
 def _blame(s, d, loop_visit, rest, fixed, failures: dict[int, int]) -> tuple[list[int], float]:
@@ -197,6 +223,8 @@ def retime(
     d = _first_guess(problem, visits, loop_visit, rest, durations, fixed, max_total)
     if d is None:
         return None
+    if durations is None and admissible is None:
+        d = _carried(session.path_repairs.get(visits), d, fixed, loop_visit, rest, max_total)
     failures: dict[int, int] = {}
     closures = 0  # failures in a row blamed on the closure (0: the last failure was not)
     with SessionClock(session, deadline) as clock:
@@ -229,7 +257,9 @@ def retime(
             if not blamed:
                 return None
             for i in blamed:
-                d[i] = max(d[i] + 1, math.ceil(growth * d[i]))
+                d[i] = grown(d[i], growth)
+            if s != "closure":
+                _record_path_repair(session, visits, d)
             if _samples(d, loop_visit, rest) > max_total:
                 return None
     return None
