@@ -24,13 +24,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from hypothesis import given, reject, settings
 from hypothesis import strategies as st
 
 from benchmarks.scenarios import boxes_3d
 from ltlplan.abstraction import abstract, adjacency, decompose3d
 from ltlplan.abstraction.graph import RELATIVE_TOLERANCE
+from ltlplan.continuous import candidate as cand
 from ltlplan.continuous import contact, transitions
+from ltlplan.continuous import formulations as F
+from ltlplan.continuous.sparse import dynamics_triplets
 from ltlplan.continuous import problem as P
 from ltlplan.errors import WorldError
 from ltlplan.verify import geometry as geo
@@ -371,3 +375,294 @@ def test_transition_rows_equal_the_plain_rows_on_random_box_worlds(seed):
                                                     real_i=real[i], real_j=real[j])
         assert tr.shared == shared
         assert np.array_equal(tr.A, A) and np.array_equal(tr.b, b) and np.array_equal(tr.real, r)
+
+
+# ---------------------------------------------------------------------------- the faces' measures
+
+
+def reference_face_measure(cell, k, tol):
+    """The length or area of one face: its points' largest distance (2D) or their hull in an orthonormal basis (3D)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    V = cell.vertices
+    on = V[np.abs(V @ cell.A[k] - cell.b[k]) <= tol]
+    if len(on) < cell.dim:
+        return 0.0
+    if cell.dim == 2:
+        return float(np.max(np.linalg.norm(on[:, None, :] - on[None, :, :], axis=2)))
+    a = cell.A[k]
+    basis = np.linalg.svd(np.eye(3) - np.outer(a, a))[0][:, :2]
+    try:
+        return float(ConvexHull(on @ basis).volume)
+    except QhullError:
+        return 0.0
+
+
+def _same_faces(cells, tol):
+    got = P.face_measures(cells, tol)
+    assert len(got) == len(cells)
+    for c, faces in zip(cells, got):
+        want = [reference_face_measure(c, k, tol) for k in range(len(c.b))]
+        assert faces.shape == (len(c.b),)
+        assert np.allclose(faces, want, rtol=1e-9, atol=1e-12), (faces, want)
+        assert np.all(faces > 0)  # a cell's rows are facets: each face has length or area
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), min_size=4, max_size=14),
+       st.integers(0, 3))
+def test_face_measures_equal_the_hull_of_each_face_on_random_polytopes(pts, rotate):
+    from ltlplan.abstraction.cells import Cell
+    from ltlplan.errors import DegenerateError
+    from ltlplan.world.convex import from_vertices
+
+    X = np.array(pts, float) / 4
+    if rotate:  # a rotation about a skew axis: no face is axis-parallel
+        t = 0.3 * rotate
+        Rz = np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
+        Rx = np.array([[1, 0, 0], [0, np.cos(2 * t), -np.sin(2 * t)], [0, np.sin(2 * t), np.cos(2 * t)]])
+        X = X @ (Rz @ Rx).T
+    cells = []
+    for dims in ((0, 1, 2), (0, 1)):  # the 3D hull and the 2D hull of the first two coordinates
+        try:
+            A, b, V = from_vertices(X[:, dims], 1e-9)
+        except DegenerateError:
+            continue
+        cells.append([Cell(0, A, b, V, frozenset())])
+    if not cells:
+        reject()
+    for cs in cells:
+        _same_faces(cs, 1e-9)
+
+
+@pytest.mark.parametrize("world", [boxes_3d(30, seed=8, dt=0.5), POLYTOPES], ids=["boxes30", "polytopes"])
+def test_face_measures_equal_the_hull_of_each_face_on_abstracted_worlds(world):
+    graph = abstract(World.from_dict(world))
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    _same_faces(graph.cells, P.ROW_MATCH_TOLERANCE * scale)
+
+
+# ---------------------------------------------------------------------------- the transitions in one batch
+
+
+def _all_pairs_and_codes(graph, seed):
+    """The graph's edges plus pairs that share no hyperplane, and random row codes 0/1/2 (a fixed seed)."""
+    rng = np.random.default_rng(seed)
+    n = len(graph.cells)
+    extra = {(int(min(i, j)), int(max(i, j))) for i, j in rng.integers(0, n, size=(20, 2)) if i != j}
+    pairs = list(graph.edges) + sorted(extra - set(graph.edges))
+    codes = [rng.integers(0, 3, size=len(c.b)).astype(np.int8) for c in graph.cells]
+    return pairs, codes
+
+
+@pytest.mark.parametrize("world", [boxes_3d(30, seed=9, dt=0.5), POLYTOPES, "2d"], ids=["boxes30", "polytopes", "2d"])
+def test_the_transition_table_equals_transition_rows_pair_by_pair(world):
+    w = load_world(sorted(WORLDS.glob("*.json"))[0]) if world == "2d" else World.from_dict(world)
+    graph = abstract(w)
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    pairs, codes = _all_pairs_and_codes(graph, 3)
+    tol = P.ROW_MATCH_TOLERANCE
+    matched = transitions.matched_rows(graph.cells, pairs, tol=tol, scale=scale)
+    table = transitions.transition_table(graph.cells, pairs, tol=tol, scale=scale, real=codes)
+    assert list(table) == pairs
+    assert any(len(m) == 0 for m in matched) and any(len(m) == 1 for m in matched)  # both paths are taken
+    for (i, j), m in zip(pairs, matched):
+        ci, cj = graph.cells[i], graph.cells[j]
+        assert m == transitions.opposite_rows(ci, cj, tol=tol, scale=scale)
+        want = transitions.transition_rows(ci, cj, tol=tol, scale=scale, real_i=codes[i], real_j=codes[j])
+        got = table[(i, j)]
+        assert got.cells == want.cells and got.shared == want.shared
+        assert np.array_equal(got.A, want.A) and np.array_equal(got.b, want.b) and np.array_equal(got.real, want.real)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (0.6, 0.8)]),
+                          st.integers(-2, 2), st.integers(0, 2)), min_size=2, max_size=10),
+       st.lists(st.tuples(st.sampled_from([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0), (-0.6, -0.8)]),
+                          st.integers(-2, 2), st.integers(0, 2)), min_size=2, max_size=10))
+def test_the_batched_dedupe_of_two_cells_rows_equals_the_loop(rows_i, rows_j):
+    """Rows that repeat (within or across the cells, exactly or within tol) are dropped as the loop drops them."""
+    from ltlplan.abstraction.cells import Cell
+
+    def cell(k, rows):
+        A = np.array([a for a, _, _ in rows], float)
+        b = np.array([v for _, v, _ in rows], float) + np.array([1e-9 * (t % 2) for t in range(len(rows))])
+        return Cell(k, A, b, np.zeros((0, 2)), frozenset()), np.array([r for _, _, r in rows], np.int8)
+
+    (ci, ri), (cj, rj) = cell(0, rows_i), cell(1, rows_j)
+    matched = transitions.opposite_rows(ci, cj, tol=1e-8, scale=1.0)
+    if len(matched) != 1:
+        reject()  # the batch is for one common hyperplane (the others take transition_rows itself)
+    got = transitions.transition_table([ci, cj], [(0, 1)], tol=1e-8, real=[ri, rj])[(0, 1)]
+    want = transitions.transition_rows(ci, cj, tol=1e-8, real_i=ri, real_j=rj)
+    assert got.shared == want.shared
+    assert np.array_equal(got.A, want.A) and np.array_equal(got.b, want.b) and np.array_equal(got.real, want.real)
+
+
+@pytest.mark.parametrize("world", [boxes_3d(12, seed=1, dt=0.5), POLYTOPES, "2d"], ids=["boxes12", "polytopes", "2d"])
+@pytest.mark.parametrize("share", [0.5, 0.9])
+def test_contact_rows_skip_only_points_whose_holders_keep_a_margin_already(world, share):
+    """With rows real from the start (random, or as real_rows finds them), the marks equal the plain pass's."""
+    w = load_world(sorted(WORLDS.glob("*.json"))[1]) if world == "2d" else World.from_dict(world)
+    graph = abstract(w)
+    scale = max(1.0, P.default_margin(graph.cells) / P.RELATIVE_MARGIN)
+    tol = P.ROW_MATCH_TOLERANCE * scale
+    rng = np.random.default_rng(int(share * 10))
+    faces = P.face_measures(graph.cells, tol)
+    shared = P._shared(graph.cells, dict(zip(graph.edges, graph.measures)), None, scale)
+    bases = [[rng.random(len(c.b)) < share for c in graph.cells],
+             [~((f > 0) & (s >= f * (1 - 1e-9))) for f, s in zip(faces, shared)]]
+    marked = []
+    for base in bases:
+        new = contact.contact_rows(graph.cells, base, None, tol=tol)
+        old = reference_contact_rows(graph.cells, base, None, tol=tol)
+        assert all(np.array_equal(x, y) for x, y in zip(new, old))
+        marked.append(any(not np.array_equal(x, y) for x, y in zip(new, base)))
+    assert marked[0]  # the comparison sees marks made where random rows were left not real
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), min_size=4, max_size=12),
+       st.sampled_from([2, 3]), st.sampled_from([1e-6, 0.05, 0.5]))
+def test_the_grown_box_is_the_box_of_the_grown_polytope(pts, w, grow):
+    """Against scipy's vertices of ``{A p <= b + grow}``: the box holds them all and is no larger than they span."""
+    from scipy.spatial import HalfspaceIntersection
+
+    from ltlplan.abstraction.cells import Cell
+    from ltlplan.errors import DegenerateError
+    from ltlplan.world.convex import from_vertices
+
+    try:
+        A, b, V = from_vertices(np.array(pts, float)[:, :w] / 4, 1e-9)
+    except DegenerateError:
+        reject()
+    cell = Cell(0, A, b, V, frozenset())
+    boxes = contact._grown_boxes([cell, cell], grow)  # two of the same row count: solved together
+    assert set(boxes) == {0, 1} and all(np.array_equal(x, y) for x, y in zip(boxes[0], boxes[1]))
+    got = boxes[0]
+    X = HalfspaceIntersection(np.hstack([A, -(b + grow)[:, None]]), V.mean(axis=0)).intersections
+    lo, hi = got
+    assert np.all(X >= lo - 1e-9) and np.all(X <= hi + 1e-9)
+    assert np.allclose(lo, X.min(axis=0), atol=1e-7) and np.allclose(hi, X.max(axis=0), atol=1e-7)
+
+
+# ---------------------------------------------------------------------------- the sparse LP from cached blocks
+
+
+def reference_assemble_sparse(problem, cells, loop):
+    """The sparse matrix block by block, each block's nonzeros found anew (the plain form of assemble_sparse)."""
+    robot = problem.robot
+    n, m, K = robot.n, robot.m, len(cells) - 1
+    nx = n * (K + 1)
+    ri, ci, vals, kind, step, other, lo, hi, reals, extras, counts = [], [], [], [], [], [], [], [], [], [], []
+    nrows = 0
+
+    def add_block(rows_local, cols, values, count, k, s, o, lo_b, hi_b, real=None, extra=None):
+        nonlocal nrows
+        ri.append(rows_local + nrows)
+        ci.append(cols)
+        vals.append(values)
+        kind.append(np.full(count, k))
+        step.append(np.full(count, s) if np.isscalar(s) else s)
+        other.append(np.full(count, o))
+        lo.append(np.broadcast_to(lo_b, count))
+        hi.append(np.broadcast_to(hi_b, count))
+        reals.append(np.zeros(count, np.int8) if real is None else np.asarray(real, np.int8))
+        extras.append(extra)
+        counts.append(count)
+        nrows += count
+
+    if K > 0:
+        add_block(*dynamics_triplets(robot, K), K * n, cand.DYN, np.repeat(np.arange(K), n), -1, 0.0, 0.0)
+    nonzeros: dict = {}  # per block key: the nonzeros of its (cnt, n) rows over the state of its step
+    for t, k, o, key, rows, b_rows, real, extra in F._position_blocks(problem, cells, 0):
+        if key not in nonzeros:
+            L = rows.matrix()
+            r, c = np.nonzero(L)
+            nonzeros[key] = (r, c, L[r, c])
+        r, c, values = nonzeros[key]
+        add_block(r, n * t + c, values, len(b_rows), k, t, o, -np.inf, b_rows, real, extra)
+    if loop is not None:
+        rows_local = np.concatenate([np.arange(n), np.arange(n)])
+        cols = np.concatenate([n * K + np.arange(n), n * loop + np.arange(n)])
+        add_block(rows_local, cols, np.concatenate([np.ones(n), -np.ones(n)]), n, cand.CLOSE, K, loop, 0.0, 0.0)
+
+    ncols = nx + 2 * m * K
+    matrix = sp.coo_matrix((np.concatenate(vals), (np.concatenate(ri), np.concatenate(ci))), shape=(nrows, ncols)).tocsc()
+    col_kind, col_step, col_sign = F._columns(n, m, K, range(K + 1))
+
+    def recover(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X = values[:nx].reshape(K + 1, n).copy()
+        u = values[nx : nx + m * K] - values[nx + m * K :]
+        return X, u.reshape(K, m)
+
+    return cand.CandidateLp.create(
+        cells, loop, n, m, None, matrix,
+        np.concatenate(kind).astype(np.int8), np.concatenate(step).astype(np.int64),
+        np.concatenate(other).astype(np.int64), np.concatenate(lo).astype(float), np.concatenate(hi).astype(float),
+        col_kind, col_step, col_sign, recover, np.concatenate(reals).astype(np.int8), cand.tight_steps(problem, K, loop),
+        F._joined(extras, counts),
+    )
+
+
+@pytest.mark.parametrize("robust", [False, True])
+def test_the_sparse_matrix_from_cached_blocks_equals_the_plain_assembly(robust):
+    """On random walks over a polygon world's cells (stays, moves, lassos), candidate after candidate in one
+    session: the same matrix, row kinds, steps, bounds, codes and label extras."""
+    from benchmarks.scenarios import random_polygons
+    from ltlplan.continuous.session import LpSession
+
+    w = World.from_dict(random_polygons(30, seed=2, dt=0.5))
+    graph = abstract(w)
+    labels = P.LabelMargin((0.05, 0.02)) if robust else None
+    problem = P.ContinuousProblem.build(w.robot, graph, formulation="sparse", labels=labels)
+    session = LpSession(problem)
+    rng = np.random.default_rng(5)
+    extra_seen = False
+    for trial in range(6):
+        seq = [int(rng.integers(len(graph.cells)))]
+        for _ in range(int(rng.integers(0, 40))):
+            nb = graph.neighbors(seq[-1])
+            seq.append(seq[-1] if rng.random() < 0.3 or not nb else int(rng.choice(nb)))
+        loop = int(rng.integers(len(seq))) if trial % 2 else None
+        got = F.assemble(session, tuple(seq), loop, start=None)
+        want = reference_assemble_sparse(problem, tuple(seq), loop)
+        assert (got.matrix != want.matrix).nnz == 0 and got.matrix.shape == want.matrix.shape
+        for name in ("kind", "step", "other", "lo", "hi", "real", "col_kind", "col_step", "col_sign"):
+            assert np.array_equal(getattr(got, name), getattr(want, name)), name
+            assert getattr(got, name).dtype == getattr(want, name).dtype, name
+        a, b = got.layout.label_extra, want.layout.label_extra
+        assert (a is None) == (b is None) and (a is None or np.array_equal(a, b))
+        extra_seen = extra_seen or (a is not None and bool(np.any(a > 0)))
+    assert any(key[0] == "sparse" for key in session.row_operators)  # the blocks came from the cache
+    assert extra_seen == robust  # the robust problem's label rows keep more than the margin somewhere
+
+
+@pytest.mark.parametrize("world", [boxes_3d(20, seed=4, dt=0.5), POLYTOPES], ids=["boxes20", "polytopes"])
+def test_the_facets_prepared_in_one_batch_equal_those_prepared_one_by_one(world):
+    """Every facet of the cut's pieces (also those with fewer than 3 points, between others): the same ring and box."""
+    w = World.from_dict(world)
+    tol = RELATIVE_TOLERANCE * w.scale
+    polys = [c for c, _ in decompose3d.cut(w, tol)]
+    faces = np.array([(c, r) for c, P in enumerate(polys) for r in range(len(P.b))])
+    rng = np.random.default_rng(0)
+    faces = np.vstack([faces, [[0, 0], [len(polys) - 1, 0]]])  # and a row of the last cell: another cell's plane
+    batch, single = adjacency._Facets(polys, tol), adjacency._Facets(polys, tol)
+    batch.prepare(faces[rng.permutation(len(faces))])
+    for c, r in faces.tolist():
+        assert batch._prepared_facets[(c, r)] == single._prepared(c, r)
+        assert batch._boxes[(c, r)] == single._box(c, r)
+    # rows touching a box at an edge (2 points) and at a vertex (1), after facets of 4: their points stay out of those boxes
+    from ltlplan.world.convex import Polytope
+
+    V = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 2.0) for z in (0.0, 3.0)])
+    A = np.vstack([np.eye(3), -np.eye(3), [[1, 1, 0]] / np.sqrt(2), [[1, 1, 1]] / np.sqrt(3)])
+    b = np.r_[1, 2, 3, 0, 0, 0, 3 / np.sqrt(2), 6 / np.sqrt(3)]
+    cube = [Polytope(A, b, V)]
+    faces = np.array([(0, r) for r in range(len(b))])
+    batch, single = adjacency._Facets(cube, 1e-9), adjacency._Facets(cube, 1e-9)
+    batch.prepare(faces[::-1])
+    for c, r in faces.tolist():
+        assert batch._prepared_facets[(c, r)] == single._prepared(c, r)
+        assert batch._boxes[(c, r)] == single._box(c, r)
+    assert batch._boxes[(0, 6)] is None and batch._boxes[(0, 7)] is None

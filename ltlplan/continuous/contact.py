@@ -69,7 +69,7 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
     ``atoms`` the labels a formula can see (None: all), ``tol`` the distance
     within which a point counts as on a row.  The vertices are visited in the
     order they first appear; the cells holding each are found by
-    :func:`_holders`.
+    :func:`_holding_pairs`.
     """
     cells = tuple(cells)
     out = [np.array(r, dtype=bool) for r in real]
@@ -84,22 +84,32 @@ def contact_rows(cells, real, atoms=None, *, tol: float) -> tuple[np.ndarray, ..
     points = vertices[np.sort(first)]
     probes = _sphere(PROBES_3D) if dim == 3 else None
     surround: dict = {}  # the cones' coverage depends on their normals only: many vertices share them
-    for holders, on in _holders(cells, points, tol):
-        if len(holders):
-            _mark(cells, labels, holders, on, probes, out, surround)
+    C, Q, on = _holding_pairs(cells, points, tol)
+    # Marks only add rows, so a point none of whose holders lacks a real row through it (judged before any
+    # mark) never gets one: only the others are visited, in order.
+    R = on.shape[1]
+    real_now = np.zeros((len(cells), R), bool)
+    for i, r in enumerate(out):
+        real_now[i, : len(r)] = r
+    lacking = on.any(axis=1) & ~np.any(on & real_now[C], axis=1)
+    bounds = np.searchsorted(Q, np.arange(len(points) + 1))
+    for q in np.unique(Q[lacking]).tolist():
+        sl = slice(bounds[q], bounds[q + 1])
+        _mark(cells, labels, C[sl], on[sl], probes, out, surround)
     return tuple(out)
 
 
-def _holders(cells, points: np.ndarray, tol: float):
-    """For each point q in order: the cells holding q (no row ``a·q - b > tol``; ascending) and their rows through q.
+def _holding_pairs(cells, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair of a point q and a cell holding it: ``(cells, points, rows through q)``, by point then cell.
 
-    The rows through q are a (holders, rows) mask (``|a·q - b| <= tol``).
+    The rows through q are a (pairs, rows) mask over the cell's rows padded to a common count.
     Only pairs that can hold are tested: a cell whose rows include the axis
     rows ``±x_k <= β`` lies, grown by tol row by row, in the box those rows
     bound grown by tol, so the points farther away (found with a k-d tree on
     the box's enclosing ball) fail that row and do not hold; a cell without
-    such rows in every direction is tested against every point first
-    (:func:`_near_loose`).
+    such rows in every direction is bounded by the box of its grown polytope's
+    vertices instead (:func:`_grown_boxes`), and only when that fails tested
+    against every point first (:func:`_near_loose`).
     """
     n, w = len(cells), points.shape[1]
     R = max(len(c.b) for c in cells)
@@ -121,7 +131,18 @@ def _holders(cells, points: np.ndarray, tol: float):
         for c, near in zip(np.flatnonzero(boxed), cKDTree(points).query_ball_point(centre, radius)):
             C.append(np.full(len(near), c))
             Q.append(np.asarray(near, dtype=int))
-    loose = np.flatnonzero(~boxed)
+    unboxed = np.flatnonzero(~boxed).tolist()
+    grown = {unboxed[k]: box for k, box in _grown_boxes([cells[c] for c in unboxed], tol).items()}
+    if grown:
+        ids = np.array(sorted(grown))
+        glo = np.array([grown[c][0] for c in ids.tolist()])
+        ghi = np.array([grown[c][1] for c in ids.tolist()])
+        scale = 1.0 + float(np.max(np.abs(np.concatenate([glo, ghi]))))
+        radius = np.linalg.norm((ghi - glo) / 2, axis=1) * (1 + 1e-9) + tol + 1e-9 * scale
+        for c, near in zip(ids, cKDTree(points).query_ball_point((glo + ghi) / 2, radius)):
+            C.append(np.full(len(near), c))
+            Q.append(np.asarray(near, dtype=int))
+    loose = np.array([c for c in np.flatnonzero(~boxed).tolist() if c not in grown], dtype=int)
     if len(loose):
         c, q = _near_loose(A[loose], b[loose], points, tol)
         C.append(loose[c])
@@ -132,10 +153,50 @@ def _holders(cells, points: np.ndarray, tol: float):
     held = ~np.any(slack > tol, axis=1)
     C, Q, on = C[held], Q[held], np.abs(slack[held]) <= tol
     order = np.lexsort((C, Q))
-    C, Q, on = C[order], Q[order], on[order]
-    bounds = np.searchsorted(Q, np.arange(len(points) + 1))
-    for q in range(len(points)):
-        yield C[bounds[q]:bounds[q + 1]], on[bounds[q]:bounds[q + 1]]
+    return C[order], Q[order], on[order]
+
+
+def _grown_boxes(cells, tol: float) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """``{k: (lo, hi)}``: the bounding box of ``{p : A p <= b + tol}`` (cell k grown by tol row by row), where found.
+
+    A bounded polytope is the hull of its vertices, and each vertex solves w
+    of its rows as equations: every choice of w rows (with an invertible
+    system) is solved, and the solutions within every row (tol plus a
+    rounding margin of 1e-9 of the coordinates, which can only widen the
+    box) are its vertices.  The cell's own vertices, grown by tol, are
+    inside the box too.  A cell with fewer than w + 1 such solutions (a
+    degenerate one) gets no box.  Cells with the same number of rows are
+    solved together.
+    """
+    import itertools
+
+    out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    by_rows: dict[int, list[int]] = {}
+    for k, c in enumerate(cells):
+        by_rows.setdefault(len(c.b), []).append(k)
+    for rows, ks in by_rows.items():
+        w = cells[ks[0]].dim
+        combos = np.array(list(itertools.combinations(range(rows), w)), dtype=int).reshape(-1, w)
+        if not len(combos):
+            continue
+        A = np.array([cells[k].A for k in ks], float)  # (cells, rows, w)
+        b = np.array([cells[k].b for k in ks], float) + tol
+        M, r = A[:, combos], b[:, combos]  # (cells, combos, w, w), (cells, combos, w)
+        ok = np.abs(np.linalg.det(M)) > 1e-12
+        X = np.zeros(r.shape)
+        X[ok] = np.linalg.solve(M[ok], r[ok][..., None])[..., 0]
+        margin = 1e-9 * (1.0 + np.max(np.abs(X), axis=2))
+        inside = ok & np.all(np.einsum("ncw,nrw->ncr", X, A) - b[:, None, :] <= margin[..., None], axis=2)
+        for row, k in enumerate(ks):
+            Xk = X[row][inside[row]]
+            if len(Xk) < w + 1:
+                continue
+            V = np.asarray(cells[k].vertices, float)
+            lo, hi = Xk.min(axis=0), Xk.max(axis=0)
+            if len(V):
+                lo, hi = np.minimum(lo, V.min(axis=0) - tol), np.maximum(hi, V.max(axis=0) + tol)
+            out[k] = (lo, hi)
+    return out
 
 
 def _near_loose(A: np.ndarray, b: np.ndarray, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -164,6 +225,8 @@ def _mark(cells, labels, holders: np.ndarray, on: np.ndarray, probes, out: list,
     ``on`` marks each holder's rows through q; ``memo`` holds the coverage of the cones already judged.
     """
     active = [np.flatnonzero(row) for row in on]
+    if all(not len(k) or out[i][k].any() for i, k in zip(holders, active)):
+        return  # every holder keeps the margin from q already: nothing to mark, whatever the cones say
     if len({labels[i] for i in holders}) == 1 and _surround(cells, holders, active, probes, memo):
         return  # not a contact point
     for i, k in zip(holders, active):

@@ -6,14 +6,15 @@ from dataclasses import dataclass
 from typing import Iterable, Mapping
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from ltlplan.abstraction.cells import Cell
 from ltlplan.abstraction.graph import CellGraph
 from ltlplan.continuous.contact import contact_rows
 from ltlplan.continuous.dynamics import LpArrays, as_robot
-from ltlplan.continuous.transitions import Transition, opposite_rows, transition_rows
+from ltlplan.continuous.transitions import Transition, matched_rows, transition_table
 from ltlplan.errors import warn
+from ltlplan.world.faces import face_measures as convex_face_measures
 from ltlplan.world.models import Robot
 
 OBJECTIVES = ("effort", "feasibility")
@@ -205,12 +206,9 @@ class ContinuousProblem:
             real = tuple(np.where(lab, LABEL_ROW, r.astype(np.int8)).astype(np.int8) for r, lab in zip(real, marked))
         else:
             real = tuple(r.astype(np.int8) for r in real)
-        transitions = {}
-        for i, j in pairs:
-            i, j = min(i, j), max(i, j)
-            if i != j and (i, j) not in transitions:
-                transitions[(i, j)] = transition_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale,
-                                                      real_i=real[i], real_j=real[j], widen_along=widen_along)
+        moves = list(dict.fromkeys((min(i, j), max(i, j)) for i, j in pairs if i != j))
+        transitions = transition_table(cells, moves, tol=ROW_MATCH_TOLERANCE, scale=scale, real=real,
+                                       widen_along=widen_along)
         for (i, j), tr in transitions.items():
             if tr.shared is None:
                 warn(f"cells {i} and {j} are given as adjacent but share no hyperplane; moves between them are only "
@@ -247,20 +245,9 @@ class ContinuousProblem:
         return tr
 
 
-def _face_measure(cell: Cell, k: int, tol: float) -> float:
-    """The length (2D) or area (3D) of the face of ``cell`` on its row k."""
-    V = cell.vertices
-    on = V[np.abs(V @ cell.A[k] - cell.b[k]) <= tol]
-    if len(on) < cell.dim:
-        return 0.0
-    if cell.dim == 2:
-        return float(np.max(np.linalg.norm(on[:, None, :] - on[None, :, :], axis=2)))
-    a = cell.A[k]
-    basis = np.linalg.svd(np.eye(3) - np.outer(a, a))[0][:, :2]  # two directions spanning the face's plane
-    try:
-        return float(ConvexHull(on @ basis).volume)
-    except QhullError:  # a degenerate (collinear) face has no area
-        return 0.0
+def face_measures(cells, tol: float) -> list[np.ndarray]:
+    """Per cell, per row: the length (2D) or area (3D) of the cell's face on that row (:func:`~ltlplan.world.faces.face_measures`)."""
+    return convex_face_measures([(c.A, c.b, c.vertices) for c in cells], tol)
 
 
 def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, scale: float = 1.0) -> tuple[np.ndarray, ...]:
@@ -279,13 +266,8 @@ def real_rows(cells, measures: Mapping[tuple[int, int], float], atoms=None, *, s
     """
     tol = ROW_MATCH_TOLERANCE * scale
     shared = _shared(cells, measures, atoms, scale)
-    out = []
-    for i, c in enumerate(cells):
-        real = np.ones(len(c.b), bool)
-        for k in np.flatnonzero(shared[i] > 0):
-            face = _face_measure(c, int(k), tol)
-            real[k] = not (face > 0 and shared[i][k] >= face * (1 - 1e-9))
-        out.append(real)
+    faces = face_measures(cells, tol)
+    out = [~((face > 0) & (have >= face * (1 - 1e-9))) for face, have in zip(faces, shared)]
     # a shared face that the free space's (or a label's) boundary touches at a point is real too
     return contact_rows(cells, out, atoms, tol=tol)
 
@@ -318,21 +300,21 @@ def label_rows(cells, measures: Mapping[tuple[int, int], float], atoms, real, *,
                 or any(margin.keeps(a, inside=True) for a in mine - theirs))
 
     other = [np.zeros(len(c.b), bool) for c in cells]
-    for (i, j), meas in measures.items():
-        if labels[i] == labels[j] or meas <= 0:
-            continue
-        for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
+    differ = [(i, j) for (i, j), meas in measures.items() if labels[i] != labels[j] and meas > 0]
+    for (i, j), rows in zip(differ, matched_rows(cells, differ, tol=ROW_MATCH_TOLERANCE, scale=scale)):
+        for h, hp in rows:
             other[i][h] |= keeps(labels[i], labels[j])
             other[j][hp] |= keeps(labels[j], labels[i])
     named = set().union(*labels) if labels else set()
     touched = margin is None or any(margin.keeps(a, inside=side) for a in named for side in (True, False))
     shared = _shared(cells, measures, atoms, scale)
+    faces = face_measures(cells, tol) if touched else [None] * len(cells)
     out = []
-    for i, c in enumerate(cells):
+    for i, face in enumerate(faces):
         mark = np.asarray(real[i], bool) & other[i]
-        for k in np.flatnonzero(np.asarray(real[i], bool) & ~other[i] & (shared[i] > 0)) if touched else ():
-            face = _face_measure(c, int(k), tol)
-            mark[k] = face > 0 and shared[i][k] >= face * (1 - 1e-9)
+        if touched:
+            whole = (shared[i] > 0) & (face > 0) & (shared[i] >= face * (1 - 1e-9))
+            mark |= np.asarray(real[i], bool) & ~other[i] & whole
         out.append(mark)
     return tuple(out)
 
@@ -357,10 +339,10 @@ def _shared(cells, measures: Mapping[tuple[int, int], float], atoms, scale: floa
         return c.labels if keep is None else c.labels & keep
 
     shared = [np.zeros(len(c.b)) for c in cells]
-    for (i, j), meas in measures.items():
-        if labels(cells[i]) != labels(cells[j]) or meas <= 0:
-            continue
-        for h, hp in opposite_rows(cells[i], cells[j], tol=ROW_MATCH_TOLERANCE, scale=scale):
+    alike = [((i, j), meas) for (i, j), meas in measures.items() if labels(cells[i]) == labels(cells[j]) and meas > 0]
+    pairs = [ij for ij, _ in alike]
+    for ((i, j), meas), rows in zip(alike, matched_rows(cells, pairs, tol=ROW_MATCH_TOLERANCE, scale=scale)):
+        for h, hp in rows:
             shared[i][h] += meas
             shared[j][hp] += meas
     return shared
