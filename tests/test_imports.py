@@ -25,7 +25,7 @@ import pytest
 from tests.support.imports import cycles, import_graph, modules
 
 #: The stages in pipeline order: a module may import its own stage and earlier ones only.
-STAGES = ("errors", "options", "io", "spec", "world", "abstraction", "discrete", "continuous", "plans", "verify", "planner",
+STAGES = ("errors", "options", "highs", "io", "spec", "world", "abstraction", "discrete", "continuous", "plans", "verify", "planner",
           "plot", "batch", "cli")
 
 MODULES = modules("ltlplan")
