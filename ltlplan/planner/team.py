@@ -204,7 +204,8 @@ def _plan_parts(world, formula: Formula, parts: dict[str, list[Formula]], *, bud
             return _answer(UNKNOWN, text, result.horizon, plans, started, semantics=semantics, free_end=free_end,
                            world_fp=fp, stopped_in=result.stats.stopped_in or StoppedIn.UNPROVEN, messages=(message,))
     if semantics == "ltl" and not free_end:  # lassos of different periods: one period, not their lcm
-        plans = aligned(plans, world, formula, samples_only=samples_only, deadline=budget.share(ALIGN_SHARE))
+        plans = aligned(plans, world, formula, samples_only=samples_only, deadline=budget.share(ALIGN_SHARE),
+                        graphs=graphs)
     joint_after = not strengthened
     if joint_after and semantics == "ltl" and not free_end:
         # the separation proof costs a fraction of a second and declines large worlds and teams at once; the

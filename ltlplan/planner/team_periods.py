@@ -73,12 +73,15 @@ def _cells_hold(plan: Plan, graph, tol: float) -> bool:
 
 
 def retimed(plan: Plan, world, name: str, formula: Formula, period: int, *, samples_only: bool,
-            deadline: float) -> Plan | None:
-    """Robot ``name``'s lasso ``plan`` re-timed to ``period`` steps in its loop (module docstring), or None."""
+            deadline: float, graph=None) -> Plan | None:
+    """Robot ``name``'s lasso ``plan`` re-timed to ``period`` steps in its loop (module docstring), or None.
+
+    ``graph``: the cell graph the plan's cells index (the one it was planned on; else it is built).
+    """
     robot = world.robots[name]
     if plan.loop is None or plan.horizon - plan.loop >= period or list(robot.position) != list(range(len(robot.position))):
         return None
-    r = setup(world, name, formula, samples_only=samples_only, deadline=deadline)
+    r = setup(world, name, formula, samples_only=samples_only, deadline=deadline, graph=graph)
     if not _cells_hold(plan, r.graph, 1e-7 * max(1.0, float(np.max(np.abs(plan.states[:, :len(robot.position)]))))):
         return None
     session = LpSession(r.problem, deadline=deadline)
@@ -98,8 +101,12 @@ def retimed(plan: Plan, world, name: str, formula: Formula, period: int, *, samp
     return None
 
 
-def aligned(plans: dict[str, Plan], world, formula: Formula, *, samples_only: bool, deadline: float) -> dict[str, Plan]:
-    """``plans`` with every lasso re-timed to the longest period when their lcm is long (module docstring)."""
+def aligned(plans: dict[str, Plan], world, formula: Formula, *, samples_only: bool, deadline: float,
+            graphs: dict | None = None) -> dict[str, Plan]:
+    """``plans`` with every lasso re-timed to the longest period when their lcm is long (module docstring).
+
+    ``graphs``: the robots' cell graphs the plans were made on, when the caller has them.
+    """
     periods = {n: p.horizon - p.loop for n, p in plans.items() if p.loop is not None}
     if len(set(periods.values())) < 2:
         return plans
@@ -109,7 +116,8 @@ def aligned(plans: dict[str, Plan], world, formula: Formula, *, samples_only: bo
     out = dict(plans)
     for name, p in periods.items():
         if p < longest:
-            new = retimed(plans[name], world, name, formula, longest, samples_only=samples_only, deadline=deadline)
+            new = retimed(plans[name], world, name, formula, longest, samples_only=samples_only, deadline=deadline,
+                          graph=(graphs or {}).get(name))
             if new is not None:
                 out[name] = new
     return out
