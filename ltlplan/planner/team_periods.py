@@ -23,6 +23,7 @@ from ltlplan.continuous import check
 from ltlplan.continuous.session import LpSession
 from ltlplan.errors import SolverError, TimeLimitReached
 from ltlplan.planner.team_joint import setup
+from ltlplan.planner.team_runs import sample_labels
 from ltlplan.plans import Plan
 from ltlplan.spec.formula import Formula
 
@@ -95,7 +96,7 @@ def retimed(plan: Plan, world, name: str, formula: Formula, period: int, *, samp
             return None
         if result.feasible:
             X, U = np.asarray(result.states), np.asarray(result.inputs)
-            labels = tuple(world.labels_at(x[list(robot.position)]) for x in X)
+            labels = sample_labels(world, robot, X)
             return replace(plan, horizon=len(cells) - 1, cells=cells, labels=labels, states=X, inputs=U,
                            file_times=None)
     return None
